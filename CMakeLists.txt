@@ -43,6 +43,7 @@ add_library(genlfd STATIC
   cpp/src/relevance_subset.cpp
   # orientation-less frames and rings
   cpp/src/olf.cpp
+  cpp/src/anchor.cpp
   cpp/src/ring_geometry.cpp
   cpp/src/ring_model.cpp
   cpp/src/ring_tpgmm.cpp

@@ -4,6 +4,7 @@
 #include <pybind11/stl.h>
 
 #include "common.hpp"
+#include "genlfd/anchor.hpp"
 #include "genlfd/errors.hpp"
 #include "genlfd/ring_geometry.hpp"
 #include "genlfd/ring_model.hpp"
@@ -124,6 +125,21 @@ void bind_rings(py::module_& m) {
                                                      point_of(hint, "hint")));
   }, py::arg("centre"), py::arg("radius"), py::arg("target"), py::arg("hint"));
   g.def("ring_normaliser", &ring_normaliser, py::arg("mu"), py::arg("sigma"));
+
+  m.def("orientation_free_anchor", [](py::handle paths, py::handle poses, double floor) {
+    CArray p = as_array(paths, "paths"), q = as_array(poses, "poses");
+    check_shape(p, "paths", {-1, -1, 2}, "(M, T, 2) x-y per demonstration");
+    check_shape(q, "poses", {p.shape(0), 3}, "(M, 3) rows (x, y, angle)");
+    std::vector<Eigen::MatrixXd> xy(p.shape(0));
+    std::vector<Eigen::Vector3d> pose(p.shape(0));
+    for (py::ssize_t m = 0; m < p.shape(0); ++m) {
+      xy[m].resize(p.shape(1), 2);
+      for (py::ssize_t t = 0; t < p.shape(1); ++t) xy[m].row(t) << p.at(m, t, 0), p.at(m, t, 1);
+      pose[m] << q.at(m, 0), q.at(m, 1), q.at(m, 2);
+    }
+    const Eigen::Vector2d c = orientation_free_anchor(xy, pose, floor);
+    return py::make_tuple(c.x(), c.y());
+  }, py::arg("paths"), py::arg("poses"), py::arg("floor") = 1e-6);
 
   m.def("identify_olf", [](const TPGMM& model, py::handle responsibilities, const std::vector<int>& demo_lengths,
                            double eigen_ratio, double angle, double coverage) {
