@@ -28,6 +28,16 @@ from genlfd.tpgmm import TPGMM
 from genlfd.rings import RingTPGMM
 from genlfd.relevance import RelevantFrameSearch, SubsetReproducer, choose_n_relevant, reproduce_subset
 from genlfd import metrics
+from genlfd.orientation import choose_orientations
+
+
+def orientation_free_anchor(paths_xy, lead_poses):
+    """The anchor (cx, cy) metres of an orientation-less frame in its lead's local coordinates,
+    from paths (M, T, 2) and lead poses (M, 3) (see cpp/include/genlfd/anchor.hpp)."""
+    import numpy as _np
+
+    return _genlfd.orientation_free_anchor(_np.ascontiguousarray(paths_xy, float),
+                                           _np.ascontiguousarray(lead_poses, float))
 
 # Cameras and demonstration folders (I/O).
 from genlfd.camera import Camera
@@ -35,6 +45,9 @@ from genlfd.demos import DemoFolderWriter, DemonstrationSet, load_demonstrations
 
 # What `genlfd train` writes: a model plus how to find each of its frames in a new scene.
 from genlfd.task_model import TaskModel
+
+# What a robot sees of a scene: the test-time policy's one input.
+from genlfd.observation import Observation
 
 __version__ = "0.1.0"
 
@@ -51,6 +64,7 @@ __all__ = [
     "ModelFormatError",
     "NotFittedError",
     "NumericalError",
+    "Observation",
     "RelevantFrameSearch",
     "RingTPGMM",
     "SubsetReproducer",
@@ -58,11 +72,13 @@ __all__ = [
     "TaskModel",
     "__version__",
     "choose_n_relevant",
+    "choose_orientations",
     "gaussian_product",
     "gmr",
     "load_demonstrations",
     "log_density",
     "metrics",
+    "orientation_free_anchor",
     "reproduce_subset",
 ]
 

@@ -8,14 +8,16 @@ TP-GMM, relevant-frame search, localiser); the CLI commands ``genlfd train``, ``
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from math import comb
 from typing import Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
 from genlfd.errors import FrameNotFound, InvalidInput
-from genlfd.task_model import COLUMNS, FrameSpec, ImageFrames, TaskModel
+from genlfd.orientation import MAX_JOINT_SUBSETS, choose_frames, choose_orientations, yaw_order as choose_yaw_order
+from genlfd.task_model import COLUMNS, FrameSpec, ImageFrames, TaskModel, model_frames, model_layout
 
-DEFAULT_COMPONENTS = 4
+DEFAULT_COMPONENTS = 10  # with the ends held (genlfd.fitting): 8-12 all give d_start ~1 mm or less
 MAX_LEADS = 25
 # A lone keypoint is fragile in a new image (one missed match loses the object; nothing to infer it
 # from): measured on handover, the search picked a singleton that the validation image did not show.
@@ -44,11 +46,25 @@ class FoundFrames:
     def inferred(self) -> np.ndarray:
         return ~self.seen
 
-    def task_parameters(self, specs: Sequence[FrameSpec]) -> list:
-        from genlfd.frame import Frame
 
-        return [Frame.planar(float(x), float(y), float(a) if s.oriented else 0.0)
-                for (x, y, a), s in zip(self.poses, specs)]
+@dataclass
+class Plan:
+    """What the policy does in one scene.
+
+    Attributes
+    ----------
+    path : ndarray (T, 5) or (T, 6)
+        t, x, y, z (metres), g in [0, 1]; then the gripper yaw (radians) when the model learnt it,
+        one representative of the yaw modulo :attr:`yaw_period`.
+    found : FoundFrames
+        The lead frames found (or given), in model order.
+    yaw_period : float or None
+        2 pi / yaw_order: every yaw plus a multiple of it grasps the same (None: no yaw learnt).
+    """
+
+    path: np.ndarray
+    found: "FoundFrames"
+    yaw_period: Optional[float] = None
 
 
 def _path_columns(ds) -> list:
@@ -64,26 +80,20 @@ def _training(ds, folder):
     return tr
 
 
-def _known_specs(ds, oriented_all: bool) -> list:
-    olf = set(ds.metadata.get("orientation_less_frames", []) or []) if isinstance(ds.metadata, dict) else set()
-    return [FrameSpec(n, "known", oriented=oriented_all or n not in olf, object=n) for n in ds.known_frames]
+def _fit(kind: str, demos, n_components: int, seed: int, yaw_order: int = 0):
+    import genlfd
+    from genlfd.fitting import fit_tpgmm
+
+    if kind == "ring":
+        return genlfd.RingTPGMM(n_components=n_components, random_state=seed).fit(demos, model_layout(yaw_order))
+    return fit_tpgmm([d.path for d in demos], [d.frames for d in demos], model_layout(yaw_order), n_components, seed)
 
 
-def _fit(kind: str, demos, n_components: int, seed: int):
+def _demonstrations(paths, poses, specs, yaw_order: int = 0):
     import genlfd
 
-    cls = genlfd.RingTPGMM if kind == "ring" else genlfd.TPGMM
-    return cls(n_components=n_components, random_state=seed).fit(demos, genlfd.DataLayout.planar(extra=("z", "g")))
-
-
-def _demonstrations(paths, poses, specs):
-    import genlfd
-
-    out = []
-    for path, pose in zip(paths, poses):
-        fr = FoundFrames(pose, np.ones(len(pose), bool)).task_parameters(specs)
-        out.append(genlfd.Demonstration(np.ascontiguousarray(path), fr))
-    return out
+    return [genlfd.Demonstration(np.ascontiguousarray(path), model_frames(specs, yaw_order, pose))
+            for path, pose in zip(paths, poses)]
 
 
 def image_candidates(tr, detector: str = "sift", rule: str = "tolerance"):
@@ -98,25 +108,6 @@ def image_candidates(tr, detector: str = "sift", rule: str = "tolerance"):
             frames.positions[m] = kf[:, :2]
             frames.angles[m] = kf[:, 3]
     return frames, frames.group(rule), use_depth
-
-
-def _object_offsets(ds_known, lead_poses: np.ndarray) -> tuple:
-    """The known object nearest to a lead in every demonstration, and its mean pose in the lead frame."""
-    if ds_known is None:
-        return None, None
-    best = None
-    for name, fr in ds_known.items():
-        d = np.hypot(fr[:, 0] - lead_poses[:, 0], fr[:, 1] - lead_poses[:, 1]).max()
-        if best is None or d < best[0]:
-            best = (d, name, fr)
-    d, name, fr = best
-    if d > 0.15:  # no object carries this lead (a table or hand frame)
-        return None, None
-    c, s = np.cos(lead_poses[:, 2]), np.sin(lead_poses[:, 2])
-    dx, dy = fr[:, 0] - lead_poses[:, 0], fr[:, 1] - lead_poses[:, 1]
-    local = np.column_stack([c * dx + s * dy, -s * dx + c * dy])
-    da = np.angle(np.mean(np.exp(1j * (fr[:, 3] - lead_poses[:, 2]))))
-    return name, (float(local[:, 0].mean()), float(local[:, 1].mean()), float(da))
 
 
 def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_components: int = DEFAULT_COMPONENTS,
@@ -184,7 +175,7 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
     if frames == "known":
         if tr.known_frames is None:
             raise InvalidInput(f"{folder}: no known frames in this folder; use --frames image")
-        specs = _known_specs(tr, oriented_all=(model == "ring"))
+        specs = [FrameSpec(n, "known") for n in tr.known_frames]
         all_poses = [np.array([[tr.known_frames[s.name][m][k] for k in (0, 1, 3)] for s in specs])
                      for m in range(len(tr))]
         summary["known_frames"] = [s.name for s in specs]
@@ -196,10 +187,7 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
             raise InvalidInput(f"{folder}: no object found in the training images ({cand.n_frames} candidate frames, "
                                f"none in a group of >= {min_group_size}); are the demonstration images of one scene?")
         lead_poses = groups.lead_poses(keep)  # (M, G, 3)
-        specs = []
-        for j, g in enumerate(keep):
-            obj, off = _object_offsets(tr.known_frames, lead_poses[:, j])
-            specs.append(FrameSpec(f"g{g}", "group", oriented=True, group=g, object=obj, object_offset=off))
+        specs = [FrameSpec(f"g{g}", "group", group=g) for g in keep]
         all_poses = [lead_poses[m] for m in range(len(tr))]
         hand_poses = _hand_poses(tr) if hand is not False else None
         if hand and hand_poses is None:
@@ -215,35 +203,91 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
     if k != "auto" and (isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1):
         raise InvalidInput(f"n_relevant must be a positive integer or 'auto', got {k!r}")
     demos = _demonstrations(paths, all_poses, specs)
+    decided = False  # orientations chosen together with the relevant frames
     if k == "auto" or k < len(specs):
-        import genlfd
-        from genlfd.relevance import SubsetReproducer
-
-        full = genlfd.TPGMM(n_components=n_components, random_state=seed).fit(
-            demos, genlfd.DataLayout.planar(extra=("z", "g")))
-        search = RelevantFrameSearch(n_relevant=k, random_state=seed).fit(full, demos)
-        rel = sorted(int(i) for i in search.relevant_)
-        rep = SubsetReproducer(full, demos)
-        summary["all_frames_cost"] = float(rep.mean_cost(list(range(len(specs)))))
-        summary["relevant"] = [{"frame": specs[i].name, "policy": float(search.policy_[i]),
-                                "cost_alone": float(rep.mean_cost([i])), "object": specs[i].object} for i in rel]
-        summary["relevant_cost"] = float(search.cost_)
-        if search.n_relevant_costs_ is not None:
-            summary["n_relevant_costs"] = [float(c) for c in search.n_relevant_costs_]
-        specs = [specs[i] for i in rel]
-        demos = _demonstrations(paths, [p[rel] for p in all_poses], specs)
-    fitted = _fit(model, demos, n_components, seed)
-    task_model = TaskModel(fitted, specs, frames, image, name=ds.name)
-    if model == "ring":
-        summary["olf_flags"] = {s.name: bool(f) for s, f in zip(specs, fitted.olf_flags_)}
+        pool = None
+        joint = model == "tpgmm" and k != "auto" and len(tr) >= 3
+        if not (joint and comb(len(specs), k) <= MAX_JOINT_SUBSETS):
+            pool = _in_sample_search(demos, specs, k, n_components, seed, summary, widen=joint)
+            if not joint:
+                specs, all_poses = [specs[i] for i in pool], [p[pool] for p in all_poses]
+                summary["relevant"] = [{"frame": s.name} for s in specs]
+        if joint:
+            rel, specs, table = choose_frames(np.stack(paths), np.stack(all_poses), specs, k, n_components, seed,
+                                              candidates=pool)
+            all_poses = [p[rel] for p in all_poses]
+            summary["frame_choice"] = table
+            summary["relevant"] = [{"frame": s.name} for s in specs]
+            decided = True
+    poses = np.stack(all_poses)  # (M, P, 3)
+    yaw_order = 0
+    if model == "tpgmm":  # a ring model decides orientation-less frames itself (GENLFD.md 5-7)
+        if not decided:
+            specs, table = choose_orientations(np.stack(paths), poses, specs, n_components, seed)
+            summary["orientation_choice"] = table
+        if "yaw" in tr.columns:
+            yaw = np.stack([np.asarray(p, float)[:, tr.column("yaw")] for p in tr.paths])
+            yaw_order = choose_yaw_order(yaw, poses[:, :, 2])
+            summary["yaw_order"] = yaw_order
+    model_paths = [_with_yaw(p, y, yaw_order) for p, y in zip(paths, yaw)] if yaw_order else paths
+    demos = _demonstrations(model_paths, poses, specs, yaw_order)
+    fitted = _fit(model, demos, n_components, seed, yaw_order)
+    task_model = TaskModel(fitted, specs, frames, image, name=ds.name, yaw_order=yaw_order)
+    summary["orientation_less"] = {s.name: not s.oriented for s in specs}
+    summary["anchors_m"] = {s.name: [float(v) for v in s.anchor] for s in specs if not s.oriented}
     d = []
     for path, demo in zip(paths, demos):
         rep_path = regress(task_model, demo.frames)
+
         d.append(metrics.d_total(rep_path[:, 1:3], path[:, 1:3]))
     summary["training_d_total"] = float(np.mean(d))
     summary["frames_used"] = [s.to_dict() for s in specs]
     task_model.info = {k: v for k, v in summary.items() if k != "frames_used"}
     return task_model, summary
+
+
+def _in_sample_search(demos, specs, k, n_components: int, seed: int, summary: dict, widen: bool) -> list:
+    """The relevant-frame search of GENLFD.md section 8 on the training demonstrations. Returns
+    its choice, widened by the two next-best frames when the leave-one-out choice follows
+    (:func:`genlfd.orientation.choose_frames` then decides among them)."""
+    import genlfd
+    from genlfd.relevance import SubsetReproducer
+
+    full = genlfd.TPGMM(n_components=n_components, random_state=seed).fit(
+        demos, genlfd.DataLayout.planar(extra=("z", "g")))
+    method = _search_method(len(specs), k, len(demos))
+    search = RelevantFrameSearch(n_relevant=k, method=method, random_state=seed).fit(full, demos)
+    rep = SubsetReproducer(full, demos)
+    rel = sorted(int(i) for i in search.relevant_)
+    summary["relevance_method"] = method
+    summary["all_frames_cost"] = float(rep.mean_cost(list(range(len(specs)))))
+    summary["relevant_search"] = [{"frame": specs[i].name, "policy": float(search.policy_[i]),
+                                   "cost_alone": float(rep.mean_cost([i]))} for i in rel]
+    summary["relevant_cost"] = float(search.cost_)
+    if search.n_relevant_costs_ is not None:
+        summary["n_relevant_costs"] = [float(c) for c in search.n_relevant_costs_]
+    if not widen:
+        return rel
+    score = np.asarray(search.policy_, float)
+    order = np.argsort(score if method == "exhaustive" else -score, kind="stable")  # exhaustive: a cost
+    extra = [int(i) for i in order if int(i) not in rel][:2]
+    return sorted(rel + extra) if len(specs) > k else rel
+
+
+def _search_method(n_frames: int, n_relevant, n_demos: int) -> str:
+    """The exact search when it costs no more reproductions than the RL search's budget
+    (GENLFD.md section 8: 10 P nbRelev iterations of one reproduction each; the exhaustive search
+    reproduces every demonstration for each of C(P, nbRelev) subsets), else RL. With a few leads
+    the RL policy barely moves from uniform in its budget, so its choice is a coin toss there."""
+    from math import comb
+
+    k = 3 if n_relevant == "auto" else int(n_relevant)
+    return "exhaustive" if comb(n_frames, k) * n_demos <= 10 * n_frames * k else "rl"
+
+
+def _with_yaw(path: np.ndarray, yaw, yaw_order: int) -> np.ndarray:
+    """The model's data for one path: t, x, y, z, g, then (cos n yaw, sin n yaw)."""
+    return np.column_stack([path, np.cos(yaw_order * yaw), np.sin(yaw_order * yaw)])
 
 
 def _hand_poses(tr) -> Optional[np.ndarray]:
@@ -258,13 +302,18 @@ def _hand_poses(tr) -> Optional[np.ndarray]:
 
 
 def regress(task_model: TaskModel, frames) -> np.ndarray:
-    """TP-GMR path (T, 5: t, x, y, z, g) for core frames (one per model frame), g clipped to [0, 1]."""
+    """TP-GMR path for core frames (one per model frame): (T, 5: t, x, y, z, g), g clipped to
+    [0, 1], and a 6th column, the gripper yaw in (-pi/n, pi/n] radians, when the model learnt it
+    (yaw order n: the yaw is known modulo 2 pi / n)."""
     m = task_model.model
     t = np.asarray(m.time_grid_ if hasattr(m, "time_grid_") else m.tpgmm_.time_grid_, float)
     means, _ = m.reproduce(list(frames), t=t)
     means = np.asarray(means, float)
     means[:, 3] = np.clip(means[:, 3], 0.0, 1.0)
-    return np.column_stack([t, means])
+    if not task_model.yaw_order:
+        return np.column_stack([t, means])
+    yaw = np.arctan2(means[:, 5], means[:, 4]) / task_model.yaw_order
+    return np.column_stack([t, means[:, :4], yaw])
 
 
 def find_frames(task_model: TaskModel, *, image: Optional[np.ndarray] = None, depth: Optional[np.ndarray] = None,
@@ -366,14 +415,45 @@ def _localise_once(loc, image, depth, trained_with_depth: bool):
 
 def _name_object(task_model: TaskModel, message: str) -> str:
     """Add the frame label (and the known object, when the training folder named it) to a message."""
-    labels = [f"{s.name} (on the {s.object})" if s.object else s.name for s in task_model.frames if s.kind == "group"]
+    labels = [s.name for s in task_model.frames if s.kind == "group"]
     return f"{message} [model frames: {', '.join(labels)}]"
 
 
 def reproduce(task_model: TaskModel, **kwargs) -> tuple:
     """Find the frames (see :func:`find_frames`) and regress the path; returns (path (T, 5), FoundFrames)."""
     found = find_frames(task_model, **kwargs)
-    return regress(task_model, found.task_parameters(task_model.frames)), found
+    return regress(task_model, task_model.task_parameters(found.poses)), found
+
+
+def plan(task_model: TaskModel, observation) -> Plan:
+    """The test-time policy: an :class:`~genlfd.observation.Observation` in, a :class:`Plan` out.
+
+    Only the camera's images and model reach the model (an image task model finds its frames
+    there); a known-frame model cannot plan from an observation, since its frames would have to
+    come from elsewhere. Raises FrameNotFound naming a missing object.
+    """
+    from genlfd.observation import Observation
+
+    if not isinstance(observation, Observation):
+        raise InvalidInput(f"a policy plans from a genlfd.Observation (RGB, depth, camera) only, got "
+                           f"{type(observation).__name__}")
+    if task_model.source != "image":
+        raise InvalidInput("this task model uses known frames; only an image task model plans from a camera "
+                           "observation (train with --frames image)")
+    path, found = reproduce(task_model, image=observation.bgr, depth=observation.depth)
+    return Plan(path, found, yaw_period(task_model))
+
+
+def plan_from_leads(task_model: TaskModel, lead_poses) -> Plan:
+    """The same model with the lead frames' poses (P, 3) given (known frames, or an oracle)."""
+    poses = np.asarray(lead_poses, float).reshape(-1, 3)
+    found = FoundFrames(poses, np.ones(len(poses), bool), task_model.frame_names)
+    return Plan(regress(task_model, task_model.task_parameters(poses)), found, yaw_period(task_model))
+
+
+def yaw_period(task_model: TaskModel) -> Optional[float]:
+    """2 pi / yaw_order, or None for a model without yaw."""
+    return 2 * np.pi / task_model.yaw_order if task_model.yaw_order else None
 
 
 def validate(folder, task_model: TaskModel) -> dict:
@@ -421,4 +501,5 @@ def validate(folder, task_model: TaskModel) -> dict:
             "not_found": sum(1 for r in rows if r["d_total"] is None)}
 
 
-__all__ = ["FoundFrames", "train", "reproduce", "regress", "find_frames", "localise", "validate"]
+__all__ = ["FoundFrames", "Plan", "train", "reproduce", "regress", "find_frames", "localise", "validate", "plan",
+           "plan_from_leads", "yaw_period"]

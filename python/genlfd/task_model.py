@@ -25,15 +25,18 @@ from genlfd._atomic import atomic_write
 from genlfd.errors import InvalidInput, ModelFormatError
 
 FORMAT = "genlfd-task-model"
-VERSION = 1
+VERSION = 2
 COLUMNS = ("t", "x", "y", "z", "g")
+#: A model that learnt the gripper's yaw also regresses (cos n yaw, sin n yaw): see
+#: :attr:`TaskModel.yaw_order`.
+YAW_COLUMNS = ("yaw_cos", "yaw_sin")
 SOURCES = ("known", "image")
 KINDS = ("tpgmm", "ring")
 
 
 @dataclass(frozen=True)
 class FrameSpec:
-    """How to find one model frame in a new scene.
+    """How to find one model frame in a new scene, and how the model sees it.
 
     Attributes
     ----------
@@ -42,31 +45,27 @@ class FrameSpec:
         (``"g3"`` for group 3, ``"hand"``).
     kind : {"known", "group", "hand"}
     oriented : bool
-        Whether the model uses the frame's rotation (False: world-aligned axes at its origin).
+        Whether the path's position is expressed in the frame's rotation. False: an
+        orientation-less frame, seen with world-aligned axes at its anchor.
     group : int
         ``kind == "group"``: the redundant-frame group whose lead this is (-1 otherwise).
-    object : str or None
-        Which known object the frame sits on, when the training folder said so (diagnostics only).
-    object_offset : tuple of 3 floats or None
-        The object's pose in the lead frame (dx, dy metres, dangle radians), mean over the
-        training demonstrations, when known: turns a localised lead into the object's pose.
+    anchor : (float, float)
+        Where the model frame's origin sits in the lead frame's local coordinates, metres
+        (:func:`genlfd.orientation_free_anchor`; zero for oriented frames). Learnt from the
+        demonstrations: the point of the object the path relates to whatever its turn.
     """
 
     name: str
     kind: str
     oriented: bool = True
     group: int = -1
-    object: Optional[str] = None
-    object_offset: Optional[tuple] = None
+    anchor: tuple = (0.0, 0.0)
 
     def to_dict(self) -> dict:
-        d = {"name": self.name, "kind": self.kind, "oriented": bool(self.oriented)}
+        d = {"name": self.name, "kind": self.kind, "oriented": bool(self.oriented),
+             "anchor": [float(v) for v in self.anchor]}
         if self.kind == "group":
             d["group"] = int(self.group)
-        if self.object is not None:
-            d["object"] = self.object
-        if self.object_offset is not None:
-            d["object_offset"] = [float(v) for v in self.object_offset]
         return d
 
     @classmethod
@@ -77,15 +76,18 @@ class FrameSpec:
         if kind not in ("known", "group", "hand"):
             raise ModelFormatError(f"{where}.kind: expected 'known', 'group' or 'hand', got {kind!r}")
         group = _get(d, "group", int, where) if kind == "group" else -1
-        offset = d.get("object_offset")
-        if offset is not None:
-            if not (isinstance(offset, list) and len(offset) == 3 and all(_is_number(v) for v in offset)):
-                raise ModelFormatError(f"{where}.object_offset: expected 3 numbers, got {offset!r}")
-            offset = tuple(float(v) for v in offset)
-        obj = d.get("object")
-        if obj is not None and not isinstance(obj, str):
-            raise ModelFormatError(f"{where}.object: expected a string, got {obj!r}")
-        return cls(name, kind, bool(_get(d, "oriented", bool, where)), group, obj, offset)
+        anchor = d.get("anchor", [0.0, 0.0])  # version 1 files have none: the lead itself
+        if not (isinstance(anchor, list) and len(anchor) == 2 and all(_is_number(v) for v in anchor)):
+            raise ModelFormatError(f"{where}.anchor: expected 2 numbers (metres), got {anchor!r}")
+        return cls(name, kind, bool(_get(d, "oriented", bool, where)), group, tuple(float(v) for v in anchor))
+
+    def origin(self, pose) -> tuple:
+        """The model frame's (x, y, angle) for a lead pose (x, y metres, angle rad): the anchor
+        composed with the lead, and the lead's angle, or 0 for an orientation-less frame."""
+        x, y, a = (float(v) for v in pose)
+        c, s = np.cos(a), np.sin(a)
+        ax, ay = self.anchor
+        return (x + c * ax - s * ay, y + s * ax + c * ay, a if self.oriented else 0.0)
 
 
 @dataclass
@@ -124,10 +126,15 @@ class TaskModel:
         Required when ``source == "image"``.
     info : dict, optional
         Training summary (JSON-able) kept in the file.
+    yaw_order : int, default 0
+        0: the model has no yaw. n >= 1: it regresses the gripper's yaw as the unit vector
+        (cos n yaw, sin n yaw), expressed in every frame by that frame's angle times n. n is the
+        rotational symmetry the demonstrations show (a cube grasped every 90 degrees: n = 4), so
+        the wrap-around and the symmetry are both absorbed; a path's yaw is known modulo 2 pi / n.
     """
 
     def __init__(self, model, frames: Sequence[FrameSpec], source: str, image: Optional[ImageFrames] = None,
-                 info: Optional[dict] = None, name: str = ""):
+                 info: Optional[dict] = None, name: str = "", yaw_order: int = 0):
         if source not in SOURCES:
             raise InvalidInput(f"source must be one of {SOURCES}, got {source!r}")
         if source == "image" and image is None:
@@ -138,6 +145,9 @@ class TaskModel:
         self.image = image
         self.info = dict(info or {})
         self.name = name
+        if isinstance(yaw_order, bool) or not isinstance(yaw_order, (int, np.integer)) or yaw_order < 0:
+            raise InvalidInput(f"yaw_order must be a non-negative integer, got {yaw_order!r}")
+        self.yaw_order = int(yaw_order)
         if int(model.n_frames_) != len(self.frames):
             raise InvalidInput(f"the model has {model.n_frames_} frames but {len(self.frames)} frame specifications")
 
@@ -152,6 +162,19 @@ class TaskModel:
         return [f.name for f in self.frames]
 
     @property
+    def columns(self) -> tuple:
+        """The model's data columns: t, x, y, z, g, then (yaw_cos, yaw_sin) when it learnt the yaw."""
+        return COLUMNS + (YAW_COLUMNS if self.yaw_order else ())
+
+    def task_parameters(self, lead_poses) -> list:
+        """The core frames for lead poses (P, 3: x, y metres, angle rad); see :func:`model_frames`."""
+        return model_frames(self.frames, self.yaw_order, lead_poses)
+
+    def layout(self):
+        """The core DataLayout of :attr:`columns`."""
+        return model_layout(self.yaw_order)
+
+    @property
     def relevant_groups(self) -> list:
         """Group ids of the image frames, in model frame order."""
         return [f.group for f in self.frames if f.kind == "group"]
@@ -164,7 +187,8 @@ class TaskModel:
             raise InvalidInput(f"{path} is a folder; give a model file name such as {path / 'model.json'}")
         if not path.parent.exists():
             raise InvalidInput(f"cannot write {path}: folder {path.parent} does not exist")
-        doc = {"format": FORMAT, "version": VERSION, "name": self.name, "columns": list(COLUMNS),
+        doc = {"format": FORMAT, "version": VERSION, "name": self.name, "columns": list(self.columns),
+               "yaw_order": self.yaw_order,
                "frames": {"source": self.source, "list": [f.to_dict() for f in self.frames]},
                "model": {"kind": self.kind, "json": _core_json(self.model, path.parent)},
                "training": self.info}
@@ -203,8 +227,12 @@ class TaskModel:
                                    "upgrade genlfd")
         where = str(path)
         columns = _get(doc, "columns", list, where)
-        if columns != list(COLUMNS):
-            raise ModelFormatError(f"{where}.columns: expected {list(COLUMNS)}, got {columns}")
+        yaw_order = _get(doc, "yaw_order", int, where) if version >= 2 else 0
+        if not 0 <= yaw_order <= 12:
+            raise ModelFormatError(f"{where}.yaw_order: expected an integer 0-12, got {yaw_order}")
+        expected = list(COLUMNS + (YAW_COLUMNS if yaw_order else ()))
+        if columns != expected:
+            raise ModelFormatError(f"{where}.columns: expected {expected}, got {columns}")
         frames_doc = _get(doc, "frames", dict, where)
         source = _get(frames_doc, "source", str, where + ".frames")
         if source not in SOURCES:
@@ -223,7 +251,8 @@ class TaskModel:
             image = _load_image(_get(doc, "image", dict, where), path, specs)
         info = doc.get("training", {})
         try:
-            return cls(model, specs, source, image, info if isinstance(info, dict) else {}, str(doc.get("name", "")))
+            return cls(model, specs, source, image, info if isinstance(info, dict) else {}, str(doc.get("name", "")),
+                       yaw_order=yaw_order)
         except InvalidInput as e:
             raise ModelFormatError(f"{path}: {e}") from None
 
@@ -239,7 +268,46 @@ class TaskModel:
         return f"TaskModel({self.kind}, source={self.source!r}, frames={self.frame_names})"
 
 
+def model_frames(specs: Sequence[FrameSpec], yaw_order: int, lead_poses) -> list:
+    """The core frames for lead poses (P, 3: x, y metres, angle rad), one per spec.
+
+    Position axes: the lead's rotation (oriented frames) or the world's (orientation-less, at the
+    anchor). Yaw axes, when ``yaw_order`` > 0: the lead's angle times ``yaw_order`` for every
+    frame (a grasp turns with its object even where the position does not).
+    """
+    from genlfd.frame import Frame
+
+    poses = np.asarray(lead_poses, float).reshape(-1, 3)
+    if len(poses) != len(specs):
+        raise InvalidInput(f"expected {len(specs)} frame poses, got {len(poses)}")
+    out = []
+    for spec, pose in zip(specs, poses):
+        x, y, a = spec.origin(pose)
+        if not yaw_order:
+            out.append(Frame.planar(x, y, a))
+            continue
+        A = np.zeros((4, 4))
+        A[:2, :2] = _rotation(a)
+        A[2:, 2:] = _rotation(yaw_order * pose[2])
+        out.append(Frame(A, np.array([x, y, 0.0, 0.0])))
+    return out
+
+
+def model_layout(yaw_order: int):
+    """The core DataLayout: (t, x, y, z, g), with (yaw_cos, yaw_sin) spatial too when the yaw is learnt."""
+    from genlfd.layout import DataLayout
+
+    if not yaw_order:
+        return DataLayout.planar(extra=("z", "g"))
+    return DataLayout(names=COLUMNS + YAW_COLUMNS, time="t", spatial=("x", "y") + YAW_COLUMNS)
+
+
 # --- helpers ---------------------------------------------------------------------------------
+def _rotation(a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s], [s, c]])
+
+
 def _is_number(v) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
 
@@ -377,4 +445,4 @@ def _load_image(meta: dict, path: Path, specs: Sequence[FrameSpec]) -> ImageFram
     return ImageFrames(groups, options, groups.rule, bool(meta.get("use_depth", False)))
 
 
-__all__ = ["TaskModel", "FrameSpec", "ImageFrames", "FORMAT", "VERSION"]
+__all__ = ["TaskModel", "FrameSpec", "ImageFrames", "FORMAT", "VERSION", "COLUMNS", "YAW_COLUMNS", "model_frames", "model_layout"]

@@ -44,10 +44,29 @@ def known_model(folder, tmp_path_factory):
     return tm, summary, path
 
 
-def test_image_model_finds_the_two_objects_the_path_uses(image_model):
+def _object_of(tm, scenes, p):
+    """The generated object frame p's lead sits on: the one whose true pose keeps the lead at a
+    fixed offset over the training images (ground truth of the generator, not of the model)."""
+    lead = tm.image.groups.lead_poses([tm.frames[p].group])[:, 0]
+    train = list(tm.info["training"])
+    spreads = []
+    for o in range(scenes.world_poses.shape[1]):
+        obj = scenes.world_poses[[i - 1 for i in train], o]
+        local = np.stack([_rot(a).T @ (l[:2] - b[:2]) for l, b, a in zip(lead, obj, obj[:, 2])])
+        spreads.append(np.linalg.norm(local - local.mean(0), axis=1).max())
+    return f"object{int(np.argmin(spreads))}", float(min(spreads))
+
+
+def _rot(a):
+    return np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+
+
+def test_image_model_finds_the_two_objects_the_path_uses(image_model, scenes):
     tm, summary, _ = image_model
     # The path goes from object0 to object1; object2 is a distractor.
-    assert sorted(f.object for f in tm.frames) == ["object0", "object1"]
+    owners = [_object_of(tm, scenes, p) for p in range(len(tm.frames))]
+    assert sorted(o for o, _ in owners) == ["object0", "object1"]
+    assert all(spread < 0.002 for _, spread in owners)
     assert summary["candidate_frames"] > 20 and summary["groups"] >= 3
 
 
@@ -75,17 +94,21 @@ def test_known_round_trip_matches_the_in_memory_model(known_model, scenes):
     assert np.linalg.norm(b[0, 1:3] - scenes.world_poses[VAL, 0, :2]) < 0.005
 
 
-def test_image_frames_agree_with_true_frames(image_model, known_model, scenes):
-    """Both sources describe one scene: the image model's relevant leads, moved by their learnt
-    object offsets, land on the true object centres (within 2 mm = 4 px at 0.5 mm/px)."""
+def test_image_frames_agree_with_true_frames(image_model, scenes):
+    """Both sources describe one scene: each relevant lead found in the validation image sits at
+    the same place on its true object as in the training images (within 2 mm = 4 px at 0.5 mm/px)."""
     tm, _, _ = image_model
     found = find_frames(tm, image=scenes.images[VAL])
-    for spec, (x, y, a) in zip(tm.frames, found.poses):
-        dx, dy, _ = spec.object_offset
-        c, s = np.cos(a), np.sin(a)
-        centre = np.array([x + c * dx - s * dy, y + s * dx + c * dy])
-        truth = scenes.world_poses[VAL, int(spec.object[-1]), :2]
-        assert np.linalg.norm(centre - truth) < 0.002
+    train = [i - 1 for i in tm.info["training"]]
+    for p, spec in enumerate(tm.frames):
+        name, _ = _object_of(tm, scenes, p)
+        o = int(name[-1])
+        lead = tm.image.groups.lead_poses([spec.group])[:, 0]
+        obj = scenes.world_poses[train, o]
+        offset = np.mean([_rot(b[2]).T @ (l[:2] - b[:2]) for l, b in zip(lead, obj)], axis=0)
+        truth = scenes.world_poses[VAL, o]
+        expected = truth[:2] + _rot(truth[2]) @ offset
+        assert np.linalg.norm(found.poses[p, :2] - expected) < 0.002
 
 
 def _lead_pixel(tm, image, frame):
@@ -97,7 +120,7 @@ def _lead_pixel(tm, image, frame):
 def test_hidden_lead_is_inferred_from_its_group(image_model, scenes):
     tm, _, _ = image_model
     img = scenes.images[VAL].copy()
-    p = next(i for i, f in enumerate(tm.frames) if f.object == "object0")
+    p = next(i for i in range(len(tm.frames)) if _object_of(tm, scenes, i)[0] == "object0")
     u, v = np.rint(_lead_pixel(tm, img, p)).astype(int)
     import cv2
 
@@ -111,11 +134,11 @@ def test_missing_object_raises_frame_not_found_naming_it(image_model, scenes):
     tm, _, _ = image_model
     img = scenes.images[VAL].copy()
     img[scenes.masks[VAL, 1]] = TABLE_BGR  # object1 removed from the scene
-    p = next(i for i, f in enumerate(tm.frames) if f.object == "object1")
+    p = next(i for i in range(len(tm.frames)) if _object_of(tm, scenes, i)[0] == "object1")
     with pytest.raises(FrameNotFound) as info:
         reproduce(tm, image=img)
     msg = str(info.value)
-    assert f"group {tm.frames[p].group}" in msg and "on the object1" in msg
+    assert f"group {tm.frames[p].group}" in msg and tm.frames[p].name in msg
 
 
 def test_regress_is_tp_gmr_of_the_core(known_model, scenes):

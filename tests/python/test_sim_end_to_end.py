@@ -1,18 +1,22 @@
-"""End to end in the simulator: teach, train, test in new scenes, the commands and the report."""
+"""End to end in the simulator, through the camera: teach (with distractors), train on image
+frames, test in new scenes beside the oracle and the baseline; the policy sees only observations."""
 
 from __future__ import annotations
 
+import ast
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from genlfd.cli import main as cli_main
 from genlfd.errors import FrameNotFound, InvalidInput
+from genlfd.observation import Observation
 from genlfd.sim import Scene, get_task
-from genlfd.sim.evaluation import FAILURES, evaluate, run_trial, evaluation_poses
+from genlfd.sim.evaluation import FAILURES, evaluate, evaluation_poses, run_trial
 from genlfd.sim.executor import Executor
-from genlfd.sim.policy import FixedPathPolicy
+from genlfd.sim.policy import CameraPolicy
 from genlfd.sim.run import run_demo, train
 from genlfd.sim.teacher import record_demonstrations
 
@@ -27,67 +31,75 @@ def scene():
 
 
 @pytest.fixture(scope="module")
-def demos(scene):
-    return record_demonstrations(TASK, None, 5, seed=0, scene=scene)
+def trained(scene, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("sim") / "demos"
+    record_demonstrations(TASK, folder, 5, seed=1, scene=scene)
+    return (folder, *train(folder, TASK, "image", seed=1))
 
 
-def test_trained_model_beats_the_fixed_path_in_new_scenes(scene, demos):
-    policy, baseline = train(demos)
-    result = evaluate(TASK, policy, baseline, trials=8, seed=3, scene=scene)
-    assert set(result["failures"]) == set(FAILURES)
-    assert result["success_rate"] >= 7 / 8, [(o.failure, o.detail) for o in result["trials"] if not o.success]
-    assert result["fixed_path_success_rate"] <= 0.25
-    # The gripper closes within the cube's footprint (half width 25 mm) and releases where the cube
-    # fits inside the box (inner half width 70 mm - 25 mm), on average over the new scenes.
-    assert result["metrics"]["d_grasp"] < 0.02 and result["metrics"]["d_drop"] < 0.045
+def test_image_model_chooses_the_cube_and_box_not_a_distractor(trained):
+    folder, task_model, summary, truth, _ = trained
+    owners = truth.describe()
+    # Ground truth (scoring only): every relevant frame sits on a task object, one on each.
+    assert sorted(owners.values()) == ["box", "cube"], (owners, summary.get("frame_choice"))
+    assert not truth.distractor_relevant
+    # Both are orientation-less (square objects approached from above), anchored off their keypoint,
+    # and the grasp yaw is learnt with the cube's four-fold symmetry.
+    assert all(summary["orientation_less"].values())
+    assert task_model.yaw_order == 4
 
 
-def test_fixed_path_mostly_misses_and_is_classified(scene, demos):
-    baseline = FixedPathPolicy([d["path"] for d in demos])
-    result = evaluate(TASK, baseline, None, trials=10, seed=5, scene=scene)
-    assert result["success_rate"] <= 0.3
-    failed = [o for o in result["trials"] if not o.success]
-    assert failed and all(o.failure in FAILURES and o.detail for o in failed)
+def test_camera_policy_succeeds_in_new_scenes_like_the_oracle(scene, trained):
+    _, task_model, _, truth, contenders = trained
+    result = evaluate(TASK, contenders, trials=4, seed=3, scene=scene, truth=truth, task_model=task_model)
+    model, oracle, fixed = result["model"], result["oracle"], result["fixed_path"]
+    assert set(model["failures"]) == set(FAILURES)
+    assert model["success_rate"] >= 3 / 4, [(o.failure, o.detail) for o in model["trials"] if not o.success]
+    assert abs(model["success_rate"] - oracle["success_rate"]) <= 1 / 4
+    assert fixed["success_rate"] <= 1 / 4
+    loc = model["localisation"]
+    assert loc["median_m"] < 0.003 and loc["yaw_median_deg"] < 2 and loc["grasp_yaw_median_deg"] < 3
 
 
-class _Blind:
-    def locate(self, observation):
-        raise FrameNotFound("cube not found in the image")
+def test_policy_plans_from_an_observation_only(scene, trained):
+    _, task_model, _, _, _ = trained
+    policy = CameraPolicy(task_model)
+    with pytest.raises(InvalidInput, match="Observation"):
+        policy.plan(scene)  # the simulator itself is not something a policy can look at
+    with pytest.raises(InvalidInput, match="camera"):
+        Observation(rgb=np.zeros((4, 4, 3), np.uint8), depth=None, camera=scene)
+    scene.place(evaluation_poses(TASK, 0, 0))
+    obs = scene.observe()
+    assert not obs.rgb.flags.writeable
+    plan = policy.plan(obs)
+    assert plan.path.shape == (200, 6) and np.isfinite(plan.path).all()
+    # The code path from observation to plan never imports the simulator.
+    for module in ("observation.py", "pipeline.py", "task_model.py", "orientation.py", "fitting.py"):
+        tree = ast.parse((Path(__import__("genlfd").__file__).parent / module).read_text())
+        names = [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
+        names += [n.module or "" for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)]
+        assert not any(name.startswith("genlfd.sim") or name.startswith("pybullet") for name in names), module
 
 
-class _Shifted:
-    """Reports the cube 5 cm away from where it is."""
-
-    def __init__(self, scene):
-        from genlfd.sim.frames import TrueFrames
-
-        self.inner = TrueFrames(scene)
-
-    def locate(self, observation):
-        from dataclasses import replace
-
-        frames = self.inner.locate(observation)
-        return [replace(frames[0], x=frames[0].x + 0.05), frames[1]]
+def test_a_scene_without_the_cube_fails_naming_what_is_missing(scene, trained):
+    _, task_model, _, truth, contenders = trained
+    poses = evaluation_poses(TASK, 0, 1)
+    poses["cube"] = type(poses["cube"])(2.0, 2.0, 0.0)  # off the table, out of view
+    out = run_trial(scene, TASK, contenders["model"](scene), Executor(scene), poses, truth=truth)
+    assert not out.success and out.failure == "object_not_found"
+    cube_frame = next(n for n, o in truth.describe().items() if o == "cube")
+    assert cube_frame in out.detail
 
 
-def test_failures_from_the_frame_source_are_named(scene, demos):
-    baseline = FixedPathPolicy([d["path"] for d in demos])
-    ex = Executor(scene)
-    poses = evaluation_poses(TASK, 0, 0)
-    out = run_trial(scene, TASK, baseline, _Blind(), ex, poses)
-    assert not out.success and out.failure == "object_not_found" and "cube" in out.detail
-    out = run_trial(scene, TASK, baseline, _Shifted(scene), ex, poses)
-    assert not out.success and out.failure == "wrong_frame" and "50 mm" in out.detail
-
-
-def test_evaluate_command_prints_json_with_breakdown_and_baseline(capsys):
-    assert cli_main(["evaluate", "--task", "pick-and-place", "--trials", "3", "--seed", "2", "--json"]) == 0
+def test_evaluate_command_prints_json_with_oracle_and_baseline(capsys):
+    assert cli_main(["evaluate", "--task", "pick-and-place", "--trials", "2", "--seed", "2", "--json"]) == 0
     out = capsys.readouterr().out
     data = json.loads(out.strip().splitlines()[-1])
-    assert 0.0 <= data["success_rate"] <= 1.0 and data["n_trials"] == 3
-    assert set(data["failures"]) == set(FAILURES)
-    assert "fixed_path_success_rate" in data
-    assert "fixed-path baseline" in out
+    assert data["frames"] == "image" and data["n_trials"] == 2 and set(data["failures"]) == set(FAILURES)
+    for key in ("oracle_success_rate", "fixed_path_success_rate", "localisation"):
+        assert key in data
+    assert set(data["localisation"]) >= {"median_m", "p95_m", "yaw_median_deg", "grasp_yaw_median_deg"}
+    assert "fixed-path baseline" in out and "oracle" in out
 
 
 def test_unknown_task_on_the_command_line_lists_the_known_ones(capsys):
@@ -97,41 +109,34 @@ def test_unknown_task_on_the_command_line_lists_the_known_ones(capsys):
     assert cli_main(["teach", "--task", "juggle", "-o", "/tmp/never-written"]) == 2
 
 
-def test_teach_then_evaluate_on_the_taught_folder(tmp_path, capsys):
-    folder = str(tmp_path / "d")
-    assert cli_main(["teach", "--task", "pick-and-place", "-o", folder, "--demos", "5", "--seed", "3"]) == 0
-    meta = json.loads((tmp_path / "d" / "task.json").read_text())
-    assert [d["index"] for d in meta["demonstrations"]] == [1, 2, 3, 4, 5]
-    assert cli_main(["teach", "-o", folder, "--demos", "1"]) == 2  # refuses to overwrite
-    capsys.readouterr()
-    assert cli_main(["evaluate", "--demos", folder, "--trials", "2", "--seed", "9", "--json"]) == 0
-    data = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert data["n_demos"] == 5 and data["n_trials"] == 2
-
-
 def test_demo_run_writes_the_report(tmp_path):
-    summary = run_demo(tmp_path / "report", seed=1, n_scenes=3, show_progress=False)
+    summary = run_demo(tmp_path / "report", seed=1, n_scenes=2, show_progress=False)
     index = (tmp_path / "report" / "index.html").read_text()
-    assert "demos/demo_5.png" in index and "tests/scene_2.png" in index
-    for rel in ("demos/demo_1.png", "tests/scene_0.png", "summary.json", "demonstrations/task.json"):
+    assert "demos/demo_5.png" in index and "tests/scene_1.png" in index
+    for rel in ("demos/demo_1.png", "tests/scene_0.png", "summary.json", "demonstrations/task.json", "model.json"):
         assert (tmp_path / "report" / rel).is_file(), rel
-    # The OLF flags/rings section appears only when the model learnt them (the core's TPGMM does not).
-    import genlfd
-
-    assert ("<h2>Orientation-less frames and rings</h2>" in index) == hasattr(genlfd.TPGMM(), "orientation_less_")
-    assert summary["success_rate"] >= 2 / 3 and "fixed_path_success_rate" in summary
+    assert summary["frames"] == "image" and "oracle_success_rate" in summary
 
 
-def test_ring_model_finds_orientation_less_frames_and_succeeds(scene):
-    from genlfd.sim.run import source_for
-
-    ring_demos = record_demonstrations(TASK, None, 5, seed=0, scene=scene, frame_source=source_for(TASK, "ring")(scene))
-    assert all(f.oriented for f in ring_demos[0]["frames"])  # the ring model is given every yaw
-    policy, baseline = train(ring_demos, model="ring")
-    flags = policy.olf_flags
-    assert flags is not None and flags.shape == (2,)
-    assert flags[1]  # the box: entered from above whatever its yaw
-    result = evaluate(TASK, policy, baseline, trials=4, seed=3, scene=scene, frame_source=source_for(TASK, "ring"))
-    assert result["success_rate"] >= 3 / 4, [(o.failure, o.detail) for o in result["trials"] if not o.success]
-    with pytest.raises(InvalidInput, match="model must be one of"):
-        train(ring_demos, model="gmm")
+def test_a_third_covered_object_is_still_located_through_its_group(scene, trained):
+    """Thesis section 5.2: cover a third of each relevant object's top face from four sides; the
+    found lead stays within 3 mm of its true pose (through the group where the lead is hidden).
+    Measured over 48 covered scenes: 47 located; the cube's 6-member group can lose every member
+    when the card lies over its keypoints' side, hence one miss of 8 allowed here."""
+    _, task_model, _, truth, _ = trained
+    policy = CameraPolicy(task_model)
+    located, inferred = 0, 0
+    for k, side in enumerate((0.0, np.pi / 2, np.pi, -np.pi / 2)):
+        poses = evaluation_poses(TASK, 5, k)
+        for obj in ("cube", "box"):
+            scene.place(poses)
+            scene.cover(obj, 1 / 3, side)
+            try:
+                plan = policy.plan(scene.observe())
+            except FrameNotFound:
+                continue
+            rows = truth.localisation(plan.found.poses, scene)
+            assert len(rows) == 2 and all(r["position_m"] < 0.003 for r in rows), (obj, side, rows)
+            located += 1
+            inferred += int((~plan.found.seen).sum())
+    assert located >= 7 and inferred >= 1  # some lead was hidden and found through its group

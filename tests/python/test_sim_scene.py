@@ -9,7 +9,8 @@ import pytest
 
 from genlfd.errors import InvalidInput
 from genlfd.sim import Executor, ObjectPose, Scene, get_task
-from genlfd.sim.scene import CAMERA_FOV_DEG, CUBE_SIZE
+from genlfd.sim.assets import PART_LOOKS
+from genlfd.sim.scene import CAMERA_FOV_DEG, CUBE_SIZE, DEFAULT_IMAGE_SIZE
 from genlfd.sim.tasks import TASKS
 
 
@@ -34,8 +35,9 @@ def test_scene_builds_with_arm_gripper_table_and_objects(scene):
     assert abs(pos[2] - CUBE_SIZE / 2) < 1e-3 and abs(yaw - 0.3) < 1e-3
     assert not c.getContactPoints(scene.robot, scene.table)
     obs = scene.observe()
-    assert obs.rgb.shape == (480, 640, 3) and obs.rgb.dtype == np.uint8
-    assert obs.depth.shape == (480, 640)
+    w, h = DEFAULT_IMAGE_SIZE
+    assert obs.rgb.shape == (h, w, 3) and obs.rgb.dtype == np.uint8
+    assert obs.depth.shape == (h, w)
     # Cube and box are textured: many distinct colours on their pixels, not a flat fill.
     assert len(np.unique(obs.rgb.reshape(-1, 3), axis=0)) > 500
 
@@ -46,16 +48,18 @@ def test_scene_builds_from_an_empty_asset_cache(tmp_path, monkeypatch):
     with Scene() as fresh:
         assert np.allclose(fresh.tcp_position(), (0.30, 0.0, 0.40), atol=1e-3)
     made = sorted(p.suffix for p in (tmp_path / "sim").iterdir())
-    assert made == [".png", ".png", ".png", ".urdf"]
+    assert made == [".png"] * len(PART_LOOKS) + [".urdf"]  # one texture per part: no two parts look alike
     urdf = next((tmp_path / "sim").glob("*.urdf")).read_text()
     assert "package://" not in urdf and 'name="finger_left_joint" type="prismatic"' in urdf
 
 
 def test_camera_intrinsics_match_the_opengl_field_of_view(scene):
     cam = scene.camera
-    f = 240.0 / math.tan(math.radians(CAMERA_FOV_DEG / 2))  # vertical fov spans the 480 rows
+    w, h = DEFAULT_IMAGE_SIZE
+    f = (h / 2) / math.tan(math.radians(CAMERA_FOV_DEG / 2))  # the vertical fov spans the image rows
     assert cam.fx == pytest.approx(f, rel=1e-6) and cam.fy == pytest.approx(f, rel=1e-6)
-    assert cam.cx == pytest.approx(320.0) and cam.cy == pytest.approx(239.0)
+    # TinyRenderer puts row v at NDC y = 1 - 2 (v + 1) / H: cy is H/2 - 1, cx is W/2.
+    assert cam.cx == pytest.approx(w / 2) and cam.cy == pytest.approx(h / 2 - 1)
     # Looking straight down from (0.45, 0, 1.0); image up is world +x, so camera y (down) is world -x.
     assert np.allclose(cam.position, (0.45, 0.0, 1.0), atol=1e-6)
     assert np.allclose(cam.rotation[:, 2], (0, 0, -1), atol=1e-6)
@@ -189,20 +193,29 @@ def test_executor_refuses_a_path_of_the_wrong_shape(scene):
         Executor(scene).execute(np.zeros((10, 4)))
 
 
-def test_true_frames_sit_on_the_objects_and_drop_the_yaw_only_where_orientation_less(scene):
-    from genlfd.sim.frames import frame_near
+def test_an_object_looks_the_same_in_every_scene(scene):
+    # Textures are fixed per workcell: the cube at one pose renders to the same pixels whatever
+    # else is on the table (distractors included) and whatever came before.
+    from genlfd.sim.distractors import sample_distractors
 
-    task = get_task("pick-and-place")
-    poses = {"cube": ObjectPose(0.41, -0.22, 0.7), "box": ObjectPose(0.5, 0.3, -2.0)}
-    scene.place(poses)
-    frames = task.frame_source(scene).locate(None)
-    assert [f.name for f in frames] == ["cube", "box"]
-    cube, box = frames
-    assert (cube.x, cube.y, cube.z) == pytest.approx((0.41, -0.22, CUBE_SIZE), abs=1e-6)  # top face
-    assert cube.angle == pytest.approx(0.7, abs=1e-6) and box.angle == pytest.approx(-2.0, abs=1e-6)
-    # Orientation-less in this task: the model sees world-aligned axes at the object.
-    assert not cube.oriented and np.allclose(cube.to_core().A, np.eye(2)) and np.allclose(cube.to_core().b, (0.41, -0.22))
-    oriented = task.frame_source(scene, oriented=("box",)).locate(None)[1]
-    c, s = math.cos(-2.0), math.sin(-2.0)
-    assert np.allclose(oriented.to_core().A, [[c, -s], [s, c]], atol=1e-6)
-    assert frame_near(frames, (0.49, 0.29)).name == "box"
+    cube = ObjectPose(0.47, -0.22, 0.6)
+    views = []
+    for k in range(2):
+        rng = np.random.default_rng([4, k])
+        poses = {"cube": cube, "box": ObjectPose(0.40 + 0.1 * k, 0.25, float(rng.uniform(-3, 3)))}
+        scene.place({**poses, **sample_distractors(rng, poses)})
+        obs, seg = scene.observe(segmentation=True)
+        views.append((obs.rgb, seg == scene.cube))
+    (a, ma), (b, mb) = views
+    assert ma.sum() > 300 and np.array_equal(ma, mb)
+    assert np.array_equal(a[ma], b[mb])
+
+
+def test_scene_names_unknown_objects():
+    with Scene() as s:
+        with pytest.raises(InvalidInput, match="unknown object"):
+            s.place({"mug": ObjectPose(0.4, 0.0, 0.0)})
+        with pytest.raises(InvalidInput, match="unknown object"):
+            s.object_pose("mug")
+        with pytest.raises(InvalidInput, match="texture variant"):
+            Scene(textures="plaid")

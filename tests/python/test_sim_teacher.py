@@ -9,7 +9,7 @@ import pytest
 
 from genlfd.errors import InvalidInput
 from genlfd.sim import Executor, Scene, ScriptedTeacher, get_task, gripper_yaw
-from genlfd.sim.recording import load_demonstrations as load_folder
+from genlfd.demos import load_demonstrations as load_folder
 from genlfd.sim.scene import BOX_HEIGHT, CUBE_SIZE
 from genlfd.sim.tasks import GRASP_HEIGHT
 from genlfd.sim.teacher import Waypoint, grasp_index, interpolate, record_demonstrations
@@ -28,8 +28,11 @@ def scene():
 
 def test_teacher_path_has_the_thesis_format_and_constant_speed():
     poses = TASK.sample(np.random.default_rng(1))
-    path = ScriptedTeacher(TASK).path(poses)
-    assert path.shape == (200, 5)
+    teacher = ScriptedTeacher(TASK)
+    path = teacher.path(poses)
+    assert path.shape == (200, 6)
+    # The yaw column: one yaw, square to the cube (modulo 90 degrees), within 45 degrees of home.
+    assert np.all(path[:, 5] == teacher.yaw(poses)) and path[0, 5] == gripper_yaw(poses["cube"].yaw)
     assert path[0, 0] == pytest.approx(0.01) and path[-1, 0] == pytest.approx(2.00)
     assert np.allclose(np.diff(path[:, 0]), 0.01)
     cube, box = poses["cube"], poses["box"]
@@ -74,14 +77,14 @@ def test_gripper_yaw_stays_within_45_degrees_of_home_and_matches_the_cube_modulo
 
 def test_scripted_demonstrations_succeed_when_replayed(scene):
     """The issue's figure: at least 99 of 100 seeded scenes (scaled if fewer are run)."""
-    teacher, ex, source = ScriptedTeacher(TASK), Executor(scene), TASK.frame_source(scene)
+    teacher, ex = ScriptedTeacher(TASK), Executor(scene)
     failures, worst = [], 0.0
     for k, poses in enumerate(TASK.scene_poses(seed=2024, n=N_REPLAY)):
+        assert 2 <= sum(n.startswith("distractor") for n in poses) <= 4  # the scenes hold distractors
         scene.place(poses)
         scene.step(5)
-        frames = source.locate(scene.observe()) if k < 3 else source.locate(None)
         path = teacher.path(poses)
-        result = ex.execute(path, yaw=gripper_yaw(frames[0].angle))
+        result = ex.execute(path[:, :5], yaw=path[:, 5])
         worst = max(worst, result.tracking_error)
         if not (TASK.success(scene) and not result.collided):
             failures.append((k, result.collisions, TASK.cube_in_box(scene)))
@@ -97,23 +100,19 @@ def test_teacher_folder_loads_with_the_reader_of_the_thesis_data(scene, tmp_path
     out = tmp_path / "demos"
     demos = record_demonstrations(TASK, out, 3, seed=4, scene=scene)
     ds = load_demonstrations(out)  # the same function reads ../shared/data/thesis-tasks
-    assert ds.format == "genlfd-demos/1" and len(ds.paths) == 3 and list(ds.columns[:5]) == ["t", "x", "y", "z", "g"]
+    assert ds.format == "genlfd-demos/1" and len(ds.paths) == 3 and list(ds.columns) == ["t", "x", "y", "z", "g", "yaw"]
     assert ds.camera.to_dict() == scene.camera.to_dict()
     for m, d in enumerate(demos):
-        assert np.array_equal(ds.paths[m][:, :5], d["path"])  # repr() round-trips every double
+        assert np.array_equal(ds.paths[m], d["path"])  # repr() round-trips every double
         assert ds.known_frames["cube"][m][0] == pytest.approx(d["poses"]["cube"].x, abs=1e-4)
         assert ds.known_frames["box"][m][3] == pytest.approx(d["poses"]["box"].yaw, abs=1e-4)
         assert ds.known_frames["cube"][m][2] == pytest.approx(CUBE_SIZE)  # frames sit on the top face
         assert np.abs(ds.images[m][:, :, ::-1].astype(int) - d["image"]).mean() < 3  # JPEG quality 95, BGR
-        assert ds.depth[m].shape == (480, 640) and abs(float(np.median(ds.depth[m])) - 1.0) < 0.01
-    loaded = load_folder(out, ("cube", "box"), oriented=("box",))
-    assert [(f.name, f.oriented) for f in loaded[0]["frames"]] == [("cube", False), ("box", True)]
-    assert np.array_equal(loaded[2]["path"], demos[2]["path"])
+        assert ds.depth[m].shape == (scene.height, scene.width) and abs(float(np.median(ds.depth[m])) - 1.0) < 0.01
+    assert sorted(ds.known_frames) == ["box", "cube"]  # truth of the task objects only, for scoring
     shared = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "thesis-tasks" / "cubeinbox3"
     if shared.is_dir():
         assert len(load_demonstrations(shared).paths) == 6
-        with pytest.raises(InvalidInput, match="no known frames"):
-            load_folder(shared)  # thesis data: frames must come from images
 
 
 def test_interrupted_recording_keeps_finished_demonstrations(scene, tmp_path):
@@ -125,7 +124,7 @@ def test_interrupted_recording_keeps_finished_demonstrations(scene, tmp_path):
 
     with pytest.raises(KeyboardInterrupt):
         record_demonstrations(TASK, out, 5, seed=4, scene=scene, progress=stop_after_two)
-    assert len(load_folder(out)) == 2
+    assert len(load_folder(out).paths) == 2
     assert not [p for p in out.iterdir() if p.name.endswith(".tmp")]
 
 

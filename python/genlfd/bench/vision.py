@@ -10,6 +10,12 @@ and localisation of every lead in the new image (detect + match to the stored de
 rigid fits). The same for ORB and for SIFT on half-resolution images. Each figure is the median of
 ``--repeats`` runs after one warm-up run, all in this one process.
 
+The simulated workcell at its default camera size: an image task model trained by the ordinary
+pipeline (:func:`genlfd.pipeline.train`, ``frames="image"``) on five scripted demonstrations, and a
+new scene's image. ``sim_sift_ms`` is bare SIFT on that image, ``sim_localise_ms`` the model's
+whole localisation of its relevant groups there (:func:`genlfd.pipeline.localise`: detect, place
+the keypoints at their depth, match, fit), timed in alternation.
+
 Threads: OpenCV parallelises SIFT inside; ``--threads`` sets its pool (0 = OpenCV's default, all
 cores). The bare SIFT floor is measured with the same setting.
 """
@@ -23,6 +29,7 @@ from genlfd.bench._timing import interleaved_ms, median_ms
 DESCRIPTION = "keypoints, matching, grouping and localisation timings (912 x 1216 images)"
 
 TARGETS = {"train_side_ms": 1500.0, "localise_ms": 200.0, "localise_orb_ms": 60.0}
+SIM_RATIO = 1.3  # sim_localise_ms <= 1.3 x sim_sift_ms
 DATA = Path(__file__).resolve().parents[3] / ".." / "shared" / "data" / "thesis-tasks" / "cubeinbox3"
 
 
@@ -30,6 +37,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--repeats", type=int, default=7, help="timed runs per figure (median; at least 5)")
     parser.add_argument("--threads", type=int, default=0, help="OpenCV threads (0 = OpenCV's default)")
     parser.add_argument("--data", type=Path, default=DATA, help="thesis task folder (default: cubeinbox3)")
+    parser.add_argument("--no-sim", action="store_true", help="leave out the simulated workcell's rows")
 
 
 def _load(folder: Path):
@@ -99,6 +107,48 @@ def _pipeline(label, images, new, camera, detector, repeats, bare):
     return label, rows, info
 
 
+def _sim_model(seed: int = 0):
+    """An image task model trained on five scripted demonstrations, and the first new scene whose
+    image it localises: (task_model, bgr, depth, size)."""
+    import tempfile
+
+    import numpy as np
+
+    from genlfd.errors import FrameNotFound
+    from genlfd.pipeline import localise, train
+    from genlfd.sim.scene import Scene
+    from genlfd.sim.tasks import get_task
+    from genlfd.sim.teacher import record_demonstrations
+
+    task = get_task("pick-and-place")
+    with tempfile.TemporaryDirectory(prefix="genlfd-bench-sim-") as tmp, Scene() as scene:
+        record_demonstrations(task, Path(tmp) / "demos", 5, seed, scene=scene)
+        task_model, _ = train(Path(tmp) / "demos", frames="image", min_group_size=1, seed=seed)
+        for j in range(10):  # scene j of the evaluation's draw (genlfd.sim.evaluation)
+            scene.place(task.sample(np.random.default_rng([seed, 1_000_000 + j])))
+            scene.step(5)
+            obs = scene.observe()
+            bgr = np.ascontiguousarray(obs.rgb[:, :, ::-1])
+            try:
+                localise(task_model, bgr, obs.depth)
+            except FrameNotFound:
+                continue
+            return task_model, bgr, obs.depth, (scene.width, scene.height)
+    raise FrameNotFound("bench vision: the simulated model found its objects in none of 10 new scenes")
+
+
+def _sim_rows(repeats: int, bare) -> dict:
+    from genlfd.pipeline import localise
+
+    task_model, bgr, depth, (w, h) = _sim_model()
+    loc = task_model.localiser()
+    rows = interleaved_ms({"sim_sift_ms": lambda: bare.detect(bgr),
+                           "sim_localise_ms": lambda: localise(task_model, bgr, depth, localiser=loc)}, repeats)
+    rows["sim_size"] = f"{w}x{h}"
+    rows["sim_groups"] = len(task_model.relevant_groups)
+    return rows
+
+
 def run(args) -> dict:
     from genlfd import _genlfd
     from genlfd.cli._output import format_table
@@ -141,6 +191,15 @@ def run(args) -> dict:
         "localise_ms <= 200": out["localise_ms"] <= TARGETS["localise_ms"],
         "localise_orb_ms <= 60": out["localise_orb_ms"] <= TARGETS["localise_orb_ms"],
     }
+    if not getattr(args, "no_sim", False):
+        sim = _sim_rows(repeats, bare)
+        ratio = sim["sim_localise_ms"] / sim["sim_sift_ms"]
+        print(f"simulated workcell, {sim['sim_size']} image, {sim['sim_groups']} relevant groups: "
+              "bare SIFT and the trained image model's localisation (with depth), in alternation")
+        print(format_table(["sim_sift_ms", "sim_localise_ms", "sim_localise/sift"],
+                           [[sim["sim_sift_ms"], sim["sim_localise_ms"], ratio]]))
+        out.update(sim_sift_ms=sim["sim_sift_ms"], sim_localise_ms=sim["sim_localise_ms"], sim_size=sim["sim_size"])
+        checks[f"sim_localise_ms <= {SIM_RATIO} x sim_sift_ms"] = sim["sim_localise_ms"] <= SIM_RATIO * sim["sim_sift_ms"]
     print(format_table(["target", "met"], [[k, "yes" if v else "NO"] for k, v in checks.items()]))
     out["targets_met"] = all(checks.values())
     return out

@@ -33,9 +33,9 @@ def register(subparsers) -> None:
                         help="held-out scenes to reproduce (default: 20 simulated, 5 synthetic)")
     parser.add_argument("--task", default="pick-and-place", help="simulated task (default: %(default)s)")
     parser.add_argument("--model", choices=("tpgmm", "ring"), default="tpgmm",
-                        help="simulated run: plain TP-GMM or RingTPGMM (learns the orientation-less frames)")
-    parser.add_argument("--frames", choices=("known", "image"), default="known",
-                        help="simulated run: the objects' true poses, or lead frames found in the camera image "
+                        help="simulated run: TP-GMM (orientation-less frames chosen leave-one-out) or RingTPGMM")
+    parser.add_argument("--frames", choices=("image", "known"), default="image",
+                        help="simulated run: frames found in the camera image, or the objects' true poses "
                         "(default: %(default)s)")
     parser.set_defaults(func=main)
 

@@ -64,7 +64,8 @@ def draw_frames(bgr: np.ndarray, camera, frames, length: float = 0.05) -> None:
             radius = int(round(np.linalg.norm(ux - uo)))
             cv2.circle(bgr, tuple(uo), radius, (0, 220, 255), 2, cv2.LINE_AA)
             cv2.line(bgr, tuple(uo), tuple(ux), (0, 220, 255), 1, cv2.LINE_AA)
-        cv2.putText(bgr, f.name, tuple(uo + (6, -6)), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 255, 255), 1, cv2.LINE_AA)
+        label = f.name if getattr(f, "seen", True) else f"{f.name} (via group)"
+        cv2.putText(bgr, label, tuple(uo + (6, -6)), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (255, 255, 255), 1, cv2.LINE_AA)
 
 
 def _caption(bgr: np.ndarray, text: str, colour=(255, 255, 255)) -> None:
@@ -75,18 +76,28 @@ def _caption(bgr: np.ndarray, text: str, colour=(255, 255, 255)) -> None:
 
 
 def write_sim_report(folder, camera, demos: Sequence[dict], trials: Sequence, summary: dict,
-                     olf: Optional[dict] = None, title: str = "genlfd: simulated pick-and-place") -> Path:
+                     task_model=None, title: str = "genlfd: simulated pick-and-place") -> Path:
     """Write the report folder and return the path of its ``index.html``.
 
     Parameters
     ----------
-    demos : list of dict with ``image`` (RGB), ``path`` (T, 5), ``frames``
+    demos : list of dict with ``image`` (RGB), ``path`` (T, >= 5)
     trials : list of evaluation TrialOutcome (with ``image`` kept)
     summary : dict
         The figures printed by the run (success rates, failures, metrics); also saved as JSON.
-    olf : dict, optional
-        Orientation-less flags and rings per frame, only when the model computed them.
+    task_model : TaskModel, optional
+        Draws the frames it found in each training image over the demonstrations.
     """
+    from genlfd.pipeline import FoundFrames
+    from genlfd.sim.frames import located_frames
+
+    train_frames = [[] for _ in demos]
+    if task_model is not None and task_model.source == "image":
+        groups = [s.group for s in task_model.frames]
+        if all(s.kind == "group" for s in task_model.frames):
+            leads = task_model.image.groups.lead_poses(groups)
+            for m in range(min(len(demos), len(leads))):
+                train_frames[m] = located_frames(task_model, FoundFrames(leads[m], np.ones(len(groups), bool)))
     folder = Path(folder)
     (folder / "demos").mkdir(parents=True, exist_ok=True)
     (folder / "tests").mkdir(parents=True, exist_ok=True)
@@ -94,7 +105,7 @@ def write_sim_report(folder, camera, demos: Sequence[dict], trials: Sequence, su
     for i, d in enumerate(demos, 1):
         bgr = np.ascontiguousarray(d["image"][:, :, ::-1])
         draw_path(bgr, camera, d["path"])
-        draw_frames(bgr, camera, d["frames"])
+        draw_frames(bgr, camera, train_frames[i - 1])
         _caption(bgr, f"demonstration {i}")
         name = f"demos/demo_{i}.png"
         _write_png(folder / name, bgr)
@@ -126,9 +137,6 @@ def write_sim_report(folder, camera, demos: Sequence[dict], trials: Sequence, su
     rows = "\n".join(f"<tr><td>{html.escape(labels.get(k, str(k)))}</td><td>{html.escape(_fmt(v))}</td></tr>"
                       for k, v in summary.items())
     olf_html = ""
-    if olf:
-        olf_rows = "\n".join(f"<tr><td>{html.escape(str(k))}</td><td>{html.escape(_fmt(v))}</td></tr>" for k, v in olf.items())
-        olf_html = f"<h2>Orientation-less frames and rings</h2><table>{olf_rows}</table>"
     page = f"""<!doctype html>
 <html><head><meta charset="utf-8"><title>{html.escape(title)}</title>
 <style>body{{font-family:sans-serif;margin:1em 2em}} figure{{display:inline-block;margin:6px}}
@@ -136,8 +144,9 @@ figcaption{{max-width:480px;font-size:13px}} td{{padding:2px 10px;border-bottom:
 <body><h1>{html.escape(title)}</h1>
 <p>Paths are drawn through the calibrated overhead camera: blue where the gripper is open, red where it is
 closed; green dot = first sample, black cross = last sample. Frames: red arrow = x axis, green = y axis;
-a yellow ring marks a frame the task declares orientation-less (its rotation is not used by the model; the
-tick shows the object's yaw, which the gripper follows).</p>
+a yellow ring marks a frame training found orientation-less (drawn at its learnt anchor; the model uses
+world-aligned axes there; the tick shows the keypoint's angle, which still turns the grasp). A frame whose
+own keypoint was hidden, found through its redundant group, is labelled "(via group)".</p>
 <h2>Summary</h2><table>{rows}</table>
 {olf_html}
 <h2>Demonstrations</h2>

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from genlfd._atomic import atomic_write
-from genlfd.errors import GenlfdError
+from genlfd.errors import GenlfdError, InvalidInput
 
 # Gripper geometry (metres). The fingers slide along tool0's x-axis, each from 0 (closed) to
 # FINGER_TRAVEL, so the gap between them is 0 to 2 * FINGER_TRAVEL.
@@ -142,13 +142,20 @@ def pybullet_data_file(name: str) -> Path:
 
 
 def texture_image(
-    seed: int, size: int = 256, base: tuple[int, int, int] = (200, 200, 200), n_shapes: int = 40, noise: float = 6.0
+    seed: int, size: int = 256, base: tuple[int, int, int] = (200, 200, 200), n_shapes: int = 40, noise: float = 6.0,
+    style: str = "mixed", shape_size: tuple[float, float] = (1 / 12, 1 / 4),
 ) -> np.ndarray:
     """A seeded texture rich in corners and blobs (keypoints), as an RGB uint8 array (size, size, 3).
 
-    Random filled and outlined rectangles, circles, triangles and lines of saturated colours over
-    a tinted base with mild noise; no rotational symmetry, so keypoint angles are well defined.
+    ``style="mixed"``: random filled and outlined rectangles, circles, triangles and lines of
+    saturated colours over a tinted base with mild noise. ``style="blobs"``: filled, anti-aliased,
+    turned rectangles, circles and triangles only, each ``shape_size`` (fractions of the side)
+    across. No rotational symmetry either way, so keypoint angles are well defined.
     """
+    if style == "blobs":
+        return _blob_texture(seed, size, base, n_shapes, noise, shape_size)
+    if style != "mixed":
+        raise InvalidInput(f"texture style must be 'mixed' or 'blobs', got {style!r}")
     import cv2
 
     rng = np.random.default_rng(seed)
@@ -175,6 +182,35 @@ def texture_image(
     return img
 
 
+def _blob_texture(seed, size, base, n_shapes, noise, shape_size) -> np.ndarray:
+    """Filled shapes only. TinyRenderer samples a texture at the nearest texel, so thin lines and
+    outlines alias into speckles that change with every pose; filled shapes a few rendered pixels
+    across keep their keypoints from scene to scene."""
+    import cv2
+
+    rng = np.random.default_rng(seed)
+    img = np.empty((size, size, 3), np.uint8)
+    img[:] = base
+    if noise > 0:
+        grain = rng.normal(0.0, noise, (size // 8, size // 8, 3))
+        img = np.clip(img + cv2.resize(grain, (size, size), interpolation=cv2.INTER_CUBIC), 0, 255).astype(np.uint8)
+    low, high = max(2, int(size * shape_size[0])), max(3, int(size * shape_size[1]))
+    for _ in range(n_shapes):
+        colour = tuple(int(c) for c in rng.integers(0, 256, 3))
+        kind = rng.integers(0, 3)
+        p = rng.integers(0, size, 2)
+        s = int(rng.integers(low, high))
+        if kind == 0:
+            angle = float(rng.uniform(0, 180))
+            rect = ((float(p[0]), float(p[1])), (float(s), float(s * rng.uniform(0.5, 1.5))), angle)
+            cv2.fillPoly(img, [cv2.boxPoints(rect).astype(np.int32)], colour, cv2.LINE_AA)
+        elif kind == 1:
+            cv2.circle(img, (int(p[0]), int(p[1])), s // 2, colour, -1, cv2.LINE_AA)
+        else:
+            cv2.fillPoly(img, [(p + rng.integers(-s, s, (3, 2))).astype(np.int32)], colour, cv2.LINE_AA)
+    return img
+
+
 def texture_file(name: str, seed: int, **kwargs) -> Path:
     """Write ``texture_image(seed, **kwargs)`` as a PNG in the cache folder (once) and return its path."""
     import cv2
@@ -188,3 +224,45 @@ def texture_file(name: str, seed: int, **kwargs) -> Path:
     if not path.is_file():
         atomic_write(path, data)
     return path
+
+
+# The look of every textured part: (seed offset from the workcell's texture seed, base colour RGB).
+# Offsets 0-2 keep the table, cube and box of earlier versions; every part has its own seed, so
+# no two parts share a pattern (a distractor must not look like the cube).
+PART_LOOKS = {
+    "table": (0, (150, 140, 120)),
+    "cube": (1, (235, 235, 235)),
+    "box": (2, (150, 100, 60)),
+    "distractor0": (3, (90, 130, 170)),
+    "distractor1": (4, (200, 180, 90)),
+    "distractor2": (5, (120, 160, 110)),
+    "distractor3": (6, (180, 110, 130)),
+    "card": (7, (215, 210, 200)),
+}
+# Shapes drawn on each 256 px texture, by variant. More shapes per texture give more keypoints on
+# the small faces (measured by ``genlfd experiment sim-camera``; a larger texture does not help).
+# The table stays almost plain in every variant: only the objects should carry keypoints.
+TEXTURE_VARIANTS = {
+    "sparse": {"cube": 14, "box": 30, "distractor": 14, "card": 14},
+    "dense": {"cube": 40, "box": 90, "distractor": 40, "card": 40},
+    "denser": {"cube": 80, "box": 180, "distractor": 80, "card": 80},
+}
+
+
+def part_texture(part: str, seed: int, variant: str) -> Path:
+    """The texture PNG of one workcell part (see :data:`PART_LOOKS`) for a texture seed and variant.
+
+    Raises
+    ------
+    InvalidInput
+        Unknown part or variant.
+    """
+    if variant not in TEXTURE_VARIANTS:
+        raise InvalidInput(f"texture variant must be one of {sorted(TEXTURE_VARIANTS)}, got {variant!r}")
+    if part not in PART_LOOKS:
+        raise InvalidInput(f"unknown workcell part {part!r}; textured parts: {sorted(PART_LOOKS)}")
+    offset, base = PART_LOOKS[part]
+    if part == "table":
+        return texture_file(part, seed + offset, base=base, n_shapes=0, noise=2.0)
+    kind = "distractor" if part.startswith("distractor") else part
+    return texture_file(part, seed + offset, base=base, n_shapes=TEXTURE_VARIANTS[variant][kind])

@@ -1,5 +1,11 @@
-"""Evaluation: run a policy in new random scenes, judge each episode from ground truth, and say why
-failures failed (the categories of thesis Table 3.4), with the fixed-path baseline on the same scenes.
+"""Evaluation: run policies in new random scenes, judge each episode from ground truth, and say why
+failures failed (the categories of thesis Table 3.4), every contender on the same scenes.
+
+The contenders of :func:`evaluate`: the model as the robot runs it (a
+:class:`~genlfd.sim.policy.CameraPolicy`, which sees only the camera's :class:`genlfd.Observation`),
+the oracle (the same model with every lead pose taken from the simulator's truth: the difference
+is what localisation costs) and the fixed-path baseline. The truth scores; it never steers the
+camera policy.
 """
 
 from __future__ import annotations
@@ -10,14 +16,14 @@ from typing import Callable, Optional
 import numpy as np
 
 from genlfd.errors import FrameNotFound, InvalidInput
-from genlfd.sim.executor import Executor, ExecutionResult
-from genlfd.sim.frames import FrameSource, LocatedFrame, frame_near, gripper_yaw
+from genlfd.sim.executor import ExecutionResult, Executor, executable_yaw
+from genlfd.sim.frames import angle_error, located_frames
 from genlfd.sim.scene import BOX_INNER, Scene
 from genlfd.sim.tasks import Task
 from genlfd.sim.teacher import ScriptedTeacher, grasp_index
 
-FAILURES = ("object_not_found", "wrong_frame", "path_misses_target", "grasp_lost", "collision")
-WRONG_FRAME_TOLERANCE = 0.02  # metres between a located object frame and the object's true centre
+FAILURES = ("object_not_found", "distractor_relevant", "wrong_frame", "path_misses_target", "grasp_lost", "collision")
+WRONG_FRAME_TOLERANCE = 0.02  # metres between a found lead and its true pose
 EVAL_SCENE_OFFSET = 1_000_000  # evaluation scenes never coincide with teaching scenes of one seed
 
 
@@ -33,6 +39,7 @@ class TrialOutcome:
     path: Optional[np.ndarray] = None
     frames: list = field(default_factory=list)
     metrics: dict = field(default_factory=dict)
+    localisation: list = field(default_factory=list)
     execution: Optional[ExecutionResult] = None
     image: Optional[np.ndarray] = None
 
@@ -49,63 +56,60 @@ def path_metrics(path: np.ndarray, truth: np.ndarray, poses: dict, task: Task) -
     object's centre; ``d_drop``: the last point to the container's centre; ``efficiency``:
     straight start-to-end distance over the x-y path length (dimensionless, 1 is best).
     """
-    d = np.linalg.norm(path[:, 1:3] - truth[:, 1:3], axis=1)
-    d3 = np.linalg.norm(path[:, 1:4] - truth[:, 1:4], axis=1)
+    from genlfd import metrics
+
+    xy, true_xy = path[:, 1:3], truth[:, 1:3]
     g = grasp_index(path)
     pick, place = poses[task.pick], poses[task.place]
-    length = float(np.linalg.norm(np.diff(path[:, 1:3], axis=0), axis=1).sum())
+    length = float(np.linalg.norm(np.diff(xy, axis=0), axis=1).sum())
     return {
-        # GENLFD.md section 10: straight start-to-end distance over path length, x-y (1 is best).
-        "efficiency": float(np.linalg.norm(path[-1, 1:3] - path[0, 1:3]) / length) if length > 0 else float("nan"),
-        "d_start": float(d[0]),
-        "d_end": float(d[-1]),
-        "d_total": float(d.mean()),
-        "d_start_xyz": float(d3[0]),
-        "d_end_xyz": float(d3[-1]),
+        "efficiency": metrics.efficiency(xy) if length > 0 else float("nan"),
+        "d_start": metrics.d_start(xy, true_xy),
+        "d_end": metrics.d_end(xy, true_xy),
+        "d_total": metrics.d_total(xy, true_xy),
+        "d_start_xyz": metrics.d_start(path[:, 1:4], truth[:, 1:4], dims=3),
+        "d_end_xyz": metrics.d_end(path[:, 1:4], truth[:, 1:4], dims=3),
         "d_grasp": float(np.hypot(path[g, 1] - pick.x, path[g, 2] - pick.y)),
         "z_grasp": float(path[g, 3]),
         "d_drop": float(np.hypot(path[-1, 1] - place.x, path[-1, 2] - place.y)),
     }
 
 
-def _wrong_frame(frames: list[LocatedFrame], scene: Scene) -> Optional[str]:
-    for f in frames:
-        if f.object is None or f.object not in scene.objects:
-            continue
-        pos, _ = scene.object_pose(f.object)
-        err = float(np.hypot(f.x - pos[0], f.y - pos[1]))
-        if err > WRONG_FRAME_TOLERANCE:
-            return f"frame {f.name!r} is {err * 1000:.0f} mm from the {f.object}"
-    return None
+def run_trial(scene: Scene, task: Task, decide: Callable, executor: Executor, poses: dict, scene_index: int = 0,
+              truth=None, keep_image: bool = False, task_model=None) -> TrialOutcome:
+    """Place the objects, look, plan with ``decide(observation) -> Plan``, execute, judge.
 
-
-def run_trial(scene: Scene, task: Task, policy, source: FrameSource, executor: Executor, poses: dict,
-              scene_index: int = 0, keep_image: bool = False) -> TrialOutcome:
-    """Place the objects, look, locate frames, plan, execute, judge."""
+    ``truth`` (:class:`~genlfd.sim.scoring.FrameTruth`) scores the found frames; ``task_model``
+    names them for the report.
+    """
     scene.place(poses)
     scene.step(5)
     obs = scene.observe()
     out = TrialOutcome(scene_index, poses, False, image=obs.rgb if keep_image else None)
     try:
-        frames = source.locate(obs)
+        plan = decide(obs)
     except FrameNotFound as error:
         out.failure, out.detail = "object_not_found", str(error)
         return out
-    out.frames = frames
-    path = np.asarray(policy.plan(frames), float)
+    path = np.asarray(plan.path, float)
     out.path = path
-    truth = ScriptedTeacher(task).path(poses)
-    if path.shape == truth.shape and np.isfinite(path).all():
-        out.metrics = path_metrics(path, truth, poses, task)
-    wrong = _wrong_frame(frames, scene)
-    if wrong:
-        out.failure, out.detail = "wrong_frame", wrong
-        return out
+    if task_model is not None and len(plan.found.poses):
+        out.frames = located_frames(task_model, plan.found, z=float(task_model.info.get("frame_z", 0.0)))
+    teacher = ScriptedTeacher(task)
+    truth_path = teacher.path(poses)
+    yaw = executable_yaw(path, plan.yaw_period)
+    if np.isfinite(path).all():
+        out.metrics = path_metrics(path, truth_path, poses, task)
+        g = grasp_index(path)
+        out.metrics["grasp_yaw_error"] = float(angle_error(yaw[g], teacher.yaw(poses), task.pick_symmetry))
+    if truth is not None and len(plan.found.poses):
+        out.localisation = truth.localisation(plan.found.poses, scene)
+    failed_frame = next((r for r in out.localisation if r["position_m"] > WRONG_FRAME_TOLERANCE), None)
     try:
-        yaw = gripper_yaw(frame_near(frames, path[grasp_index(path), 1:3]).angle)
-        result = executor.execute(path, yaw=yaw)
+        result = executor.execute(path[:, :5], yaw=yaw)
     except InvalidInput as error:
         out.failure, out.detail = "path_misses_target", f"refused by the executor: {error}"
+        _blame_frames(out, truth, failed_frame)
         return out
     out.execution = result
     state = task.cube_in_box(scene)
@@ -126,7 +130,19 @@ def run_trial(scene: Scene, task: Task, policy, source: FrameSource, executor: E
             out.failure, out.detail = "path_misses_target", f"dropped outside the {task.place}"
         else:
             out.failure, out.detail = "grasp_lost", f"released over the {task.place} but it did not come to rest inside"
+    _blame_frames(out, truth, failed_frame)
     return out
+
+
+def _blame_frames(out: TrialOutcome, truth, failed_frame) -> None:
+    """A failed episode whose model used a distractor, or found a lead far from its object, is
+    counted under that cause (the path failed because of the frames, not the model)."""
+    if truth is not None and truth.distractor_relevant:
+        out.failure, out.detail = "distractor_relevant", f"a distractor was chosen as relevant ({out.detail})"
+    elif failed_frame is not None:
+        out.failure = "wrong_frame"
+        out.detail = (f"frame {failed_frame['frame']!r} found {failed_frame['position_m'] * 1000:.0f} mm from its "
+                      f"place on the {failed_frame['object']} ({out.detail})")
 
 
 def _rotate(v, angle):
@@ -134,49 +150,51 @@ def _rotate(v, angle):
     return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
 
 
-def evaluate(task: Task, policy, baseline=None, trials: int = 100, seed: int = 0, *, scene: Optional[Scene] = None,
-             frame_source: Optional[Callable[[Scene], FrameSource]] = None, progress: Optional[Callable[[], None]] = None,
+def evaluate(task: Task, contenders: dict, trials: int = 100, seed: int = 0, *, scene: Optional[Scene] = None,
+             truth=None, task_model=None, progress: Optional[Callable[[], None]] = None,
              keep_images: bool = False) -> dict:
-    """Success rate of ``policy`` over ``trials`` new scenes (and of ``baseline`` on the same scenes).
+    """Success rates of every contender over ``trials`` new scenes, the same scenes for each.
+
+    Parameters
+    ----------
+    contenders : dict of str to callable(scene) -> callable(observation) -> Plan
+        Named planners; each is made per scene (so the oracle can read that scene's truth) and
+        then given the observation. The first is the model reported as ``success_rate``.
+    truth : FrameTruth, optional
+        Scores found frames (localisation, wrong frame, distractor chosen).
 
     Returns
     -------
     dict
-        ``success_rate`` (0-1), ``failures`` (count per category), ``fixed_path_success_rate`` and
-        ``fixed_path_failures`` (when a baseline is given), ``metrics`` (means over trials with a
-        path), ``trials`` (the TrialOutcome list of the policy) and ``baseline_trials``.
+        Per contender name: the :func:`summarise` of its outcomes; ``"trials"`` under each.
     """
     if int(trials) < 1:
         raise InvalidInput(f"trials must be at least 1, got {trials}")
     own = scene is None
     scene = scene or Scene()
     try:
-        source = (frame_source or task.frame_source)(scene)
         executor = Executor(scene)
-        outcomes, base_outcomes = [], []
+        outcomes = {name: [] for name in contenders}
         for k in range(int(trials)):
             poses = evaluation_poses(task, seed, k)
-            outcomes.append(run_trial(scene, task, policy, source, executor, poses, k, keep_images))
-            if progress:
-                progress()
-            if baseline is not None:
-                base_outcomes.append(run_trial(scene, task, baseline, source, executor, poses, k, False))
+            for i, (name, make) in enumerate(contenders.items()):
+                outcomes[name].append(run_trial(scene, task, make(scene), executor, poses, k,
+                                                truth if name != "fixed_path" else None,
+                                                keep_images and i == 0, task_model if name != "fixed_path" else None))
                 if progress:
                     progress()
-        return summarise(outcomes, base_outcomes)
+        return {name: summarise(outs) for name, outs in outcomes.items()}
     finally:
         if own:
             scene.close()
 
 
-def summarise(outcomes: list[TrialOutcome], base_outcomes: list[TrialOutcome]) -> dict:
-    def count(outs):
-        failures = {name: 0 for name in FAILURES}
-        for o in outs:
-            if o.failure:
-                failures[o.failure] += 1
-        return failures
-
+def summarise(outcomes: list) -> dict:
+    """Success rate, failure counts, mean path metrics and localisation figures of one contender."""
+    failures = {name: 0 for name in FAILURES}
+    for o in outcomes:
+        if o.failure:
+            failures[o.failure] += 1
     keys = ("d_start", "d_end", "d_total", "d_start_xyz", "d_end_xyz", "d_grasp", "d_drop", "z_grasp")
     with_metrics = [o.metrics for o in outcomes if o.metrics]
     metrics = {k: float(np.mean([m[k] for m in with_metrics])) for k in keys} if with_metrics else {}
@@ -186,15 +204,21 @@ def summarise(outcomes: list[TrialOutcome], base_outcomes: list[TrialOutcome]) -
     tracking = [o.execution.tracking_error for o in outcomes if o.execution is not None]
     if tracking:
         metrics["tracking_error_max"] = float(np.max(tracking))
-    result = {
-        "n_trials": len(outcomes),
-        "success_rate": sum(o.success for o in outcomes) / len(outcomes),
-        "failures": count(outcomes),
-        "metrics": metrics,
-        "trials": outcomes,
-        "baseline_trials": base_outcomes,
-    }
-    if base_outcomes:
-        result["fixed_path_success_rate"] = sum(o.success for o in base_outcomes) / len(base_outcomes)
-        result["fixed_path_failures"] = count(base_outcomes)
+    result = {"n_trials": len(outcomes), "success_rate": sum(o.success for o in outcomes) / len(outcomes),
+              "failures": failures, "metrics": metrics, "trials": outcomes}
+    rows = [r for o in outcomes for r in o.localisation]
+    grasp = [m["grasp_yaw_error"] for m in with_metrics]
+    if rows or grasp:
+        pos = np.array([r["position_m"] for r in rows]) if rows else np.zeros(0)
+        yaw = np.degrees([r["yaw_rad"] for r in rows]) if rows else np.zeros(0)
+        result["localisation"] = {
+            "median_m": float(np.median(pos)) if rows else None,
+            "p95_m": float(np.percentile(pos, 95)) if rows else None,
+            "yaw_median_deg": float(np.median(yaw)) if rows else None,
+            "grasp_yaw_median_deg": float(np.degrees(np.median(grasp))) if grasp else None,
+            "n_frames": len(rows),
+        }
     return result
+
+
+__all__ = ["FAILURES", "TrialOutcome", "evaluate", "evaluation_poses", "path_metrics", "run_trial", "summarise"]

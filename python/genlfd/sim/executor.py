@@ -5,14 +5,14 @@ friction anchors) between fingers and object, the fingers coupled by a gear cons
 attached or teleported. Contacts of the robot with the table, the box and any object it is not
 holding between its fingers are recorded as collisions.
 
-The gripper points straight down; its yaw about the vertical is given per episode (the caller takes
-it from the picked object's frame angle modulo the object's symmetry, see ``frames.gripper_yaw``),
-because the path format carries no orientation yet.
+The gripper points straight down; its yaw about the vertical is given per sample (the learnt yaw
+of the plan, see :func:`executable_yaw`) or once for the whole path.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Optional
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -48,8 +48,8 @@ class ExecutionResult:
         Both fingers touched an object while the gripper was closed and the object was lifted.
     lost : bool
         An object held that way left the fingers while the gripper was still commanded closed.
-    yaw : float
-        Gripper yaw used, radians.
+    yaw : ndarray (T,)
+        Gripper yaw used per path sample, radians.
     """
 
     tcp: np.ndarray
@@ -57,7 +57,7 @@ class ExecutionResult:
     collisions: dict = field(default_factory=dict)
     held: bool = False
     lost: bool = False
-    yaw: float = HOME_YAW
+    yaw: np.ndarray = None
 
     @property
     def collided(self) -> bool:
@@ -108,7 +108,7 @@ class Executor:
         )
         return list(q)
 
-    def check_reach(self, points: np.ndarray, yaw: float) -> list[list[float]]:
+    def check_reach(self, points: np.ndarray, yaw) -> list[list[float]]:
         """Solve IK for every point (N, 3) before anything moves; refuse an unreachable one.
 
         Returns the joint solutions (movable-joint order). Raises :class:`InvalidInput` naming the
@@ -126,11 +126,12 @@ class Executor:
         s = self.scene
         c = s.client
         saved = s.joint_positions()
-        orn = c.getQuaternionFromEuler((math.pi, 0.0, yaw))
+        yaws = np.broadcast_to(np.asarray(yaw, float), (len(points),))
         solutions = []
         current = saved
         try:
             for k, point in enumerate(points):
+                orn = c.getQuaternionFromEuler((math.pi, 0.0, float(yaws[k])))
                 q = self._ik(point, orn, current)
                 for j, v in zip(s.movable_joints, q):
                     c.resetJointState(s.robot, j, v)
@@ -153,15 +154,16 @@ class Executor:
         return solutions
 
     # ----------------------------------------------------------------------------------------------
-    def execute(self, path, yaw: float = HOME_YAW) -> ExecutionResult:
+    def execute(self, path, yaw=HOME_YAW) -> ExecutionResult:
         """Move from the current posture to the path's start, then follow it sample by sample.
 
         Parameters
         ----------
         path : array_like, shape (T, 5)
             Columns t, x, y, z (metres, world frame, TCP = fingertip plane), g (0 open .. 1 closed).
-        yaw : float
-            Gripper yaw about the vertical, radians (home is -pi/2).
+        yaw : float or array_like, shape (T,)
+            Gripper yaw about the vertical, radians (home is -pi/2), for the whole path or per
+            sample; the approach from the current posture turns from the home yaw to the first.
 
         Raises
         ------
@@ -169,15 +171,20 @@ class Executor:
             A NaN/inf, a g outside [0, 1] or an unreachable pose; nothing has moved then.
         """
         arr = validate_path(path)
-        if not math.isfinite(yaw):
-            raise InvalidInput(f"yaw must be finite, got {yaw}")
+        yaws = np.asarray(yaw, float)
+        if yaws.ndim == 0:
+            yaws = np.full(len(arr), float(yaws))
+        if yaws.shape != (len(arr),) or not np.isfinite(yaws).all():
+            raise InvalidInput(f"yaw must be one finite angle or one per path sample ({len(arr)}), got shape "
+                               f"{yaws.shape}" + ("" if np.isfinite(yaws).all() else " with non-finite values"))
         s = self.scene
         start = s.tcp_position()
         k = np.linspace(0.0, 1.0, APPROACH_SAMPLES + 1)[1:, None]
         approach = start + (arr[0, 1:4] - start) * (k * k * (3 - 2 * k))
         targets = np.vstack([approach, arr[:, 1:4]])
         closed = np.concatenate([np.full(APPROACH_SAMPLES, arr[0, 4] >= 0.5), arr[:, 4] >= 0.5])
-        solutions = self.check_reach(targets, yaw)
+        turn = HOME_YAW + (yaws[0] - HOME_YAW) * (k[:, 0] * k[:, 0] * (3 - 2 * k[:, 0]))
+        solutions = self.check_reach(targets, np.concatenate([turn, yaws]))
 
         c = s.client
         others = [b for b in s.objects.values()]
@@ -201,7 +208,7 @@ class Executor:
         errors = np.linalg.norm(reached[APPROACH_SAMPLES:] - arr[:, 1:4], axis=1)
         return ExecutionResult(
             tcp=reached[APPROACH_SAMPLES:], tracking_error=float(errors.max()), collisions=collisions,
-            held=held, lost=lost, yaw=float(yaw),
+            held=held, lost=lost, yaw=yaws.copy(),
         )
 
     def _contacts(self, collisions, others, close, held_body, held, lost, lift_ref):
@@ -229,3 +236,23 @@ class Executor:
             if np.linalg.norm(pos - s.tcp_position()) > 0.03 + 0.025:
                 lost = True
         return held_body, held, lost
+
+
+def executable_yaw(path: np.ndarray, period: Optional[float], home: float = HOME_YAW) -> np.ndarray:
+    """The gripper yaw (T,) to execute a plan's path with.
+
+    A plan's yaw column is known modulo ``period`` (2 pi / its yaw order); the parallel-jaw
+    gripper itself looks the same every half turn. So the yaw is unwrapped along the path with
+    the smaller of the two periods and shifted by whole periods until the yaw where the gripper
+    first closes lies within half a period of ``home``, keeping the wrist near its home posture.
+    A path without a yaw column (or ``period`` None) is executed at ``home``.
+    """
+    arr = np.asarray(path, float)
+    if period is None or arr.shape[1] < 6:
+        return np.full(len(arr), float(home))
+    period = min(float(period), math.pi)
+    yaw = np.unwrap(arr[:, 5], period=period)
+    closed = np.flatnonzero(arr[:, 4] >= 0.5)
+    at = int(closed[0]) if len(closed) else 0
+    shift = np.round((home - yaw[at]) / period) * period
+    return yaw + shift

@@ -1,40 +1,38 @@
-"""Where the task parameters (frames) of a scene come from: one swappable piece.
+"""Frames as the report draws them, and the gripper yaw a person picks.
 
-Scenes, teacher, executor and evaluation only see a :class:`FrameSource`. :class:`TrueFrames` reads
-the objects' poses from the simulator (what is used until frames are found in images); an image-based
-source implements the same ``locate(observation)`` from the camera image and depth alone.
+A :class:`LocatedFrame` is one model frame in one scene, as the model used it: its origin (the
+lead composed with its learnt anchor), its axes' angle, whether it is orientation-less, whether
+its lead was seen in the image or inferred through its group, and which group it came from.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional, Protocol, Sequence, runtime_checkable
+from typing import Sequence
 
 import numpy as np
-
-from genlfd.sim.scene import Observation, Scene
 
 
 @dataclass(frozen=True)
 class LocatedFrame:
-    """One frame found in a scene.
+    """One model frame in one scene.
 
     Attributes
     ----------
     name : str
-        Label of the frame (an object name for :class:`TrueFrames`).
+        The model's frame label (``g3``, ``hand``, or a known object's name).
     x, y, z : float
-        Origin in world metres; on objects z is the top face (from depth or the known height).
+        The model frame's origin in world metres (z: the height it is drawn at).
     angle : float
-        Rotation about the vertical, radians.
-    object : str or None
-        The object the source believes the frame is on, when it knows (used to diagnose a wrong
-        frame against ground truth); None if the source cannot say.
+        Its axes' angle, radians (the lead's angle; drawn as a tick on a ring when orientation-less).
     oriented : bool
-        Whether the model uses the frame's rotation. An orientation-less frame (an object the
-        path may approach from any side) enters the model with world-aligned axes; its ``angle``
-        is still known (the executor turns the gripper by it).
+    seen : bool
+        The lead's own keypoint was matched (False: inferred through its redundant group).
+    group : int
+        The group the lead came from (-1 for known and hand frames).
+    lead : (float, float)
+        The lead keypoint's own x, y (metres).
     """
 
     name: str
@@ -42,64 +40,20 @@ class LocatedFrame:
     y: float
     z: float
     angle: float
-    object: Optional[str] = None
     oriented: bool = True
-
-    def to_core(self):
-        """This frame as the core's planar ``genlfd.Frame`` (x-y expressed in the frame)."""
-        import genlfd
-
-        return genlfd.Frame.planar(self.x, self.y, self.angle if self.oriented else 0.0)
+    seen: bool = True
+    group: int = -1
+    lead: tuple = (0.0, 0.0)
 
 
-@runtime_checkable
-class FrameSource(Protocol):
-    """Finds the frames of a scene from what the camera saw.
-
-    ``locate`` returns the frames in a fixed order (the same order in every scene, because the
-    model's frame p in one scene must be frame p in every other); it raises
-    ``genlfd.errors.FrameNotFound`` naming the object when one cannot be found.
-    """
-
-    def locate(self, observation: Observation) -> list[LocatedFrame]: ...
-
-
-#: The workcell's own frame: the robot base on the table (world origin, angle 0). It does not move
-#: between scenes, so any frame source can add it (the camera is fixed to the workcell too); it is
-#: what anchors the transport between two objects whose yaws say nothing about it.
-WORLD_FRAME = LocatedFrame("world", 0.0, 0.0, 0.0, 0.0, None)
-
-
-class TrueFrames:
-    """Frames at the simulator's true object poses (top-face centre, yaw), in a fixed order.
-
-    Parameters
-    ----------
-    scene : Scene
-    objects : sequence of str
-        The objects that carry frames, in frame order (default: cube, box).
-    oriented : sequence of str
-        Objects whose frame rotation the model uses; the others are orientation-less.
-    world : bool
-        Append :data:`WORLD_FRAME` after the objects.
-    """
-
-    def __init__(self, scene: Scene, objects: Sequence[str] = ("cube", "box"), oriented: Sequence[str] = (),
-                 world: bool = False):
-        self.scene = scene
-        self.objects = tuple(objects)
-        self.oriented = set(oriented)
-        self.world = bool(world)
-
-    def locate(self, observation: Observation) -> list[LocatedFrame]:
-        frames = []
-        for name in self.objects:
-            pos, yaw = self.scene.object_pose(name)
-            frames.append(LocatedFrame(name, float(pos[0]), float(pos[1]), self.scene.object_top_height(name), yaw, name,
-                                       oriented=name in self.oriented))
-        if self.world:
-            frames.append(WORLD_FRAME)
-        return frames
+def located_frames(task_model, found, z: float = 0.0) -> list[LocatedFrame]:
+    """The model frames of a plan's found leads (:class:`genlfd.pipeline.FoundFrames`)."""
+    out = []
+    for spec, pose, seen in zip(task_model.frames, found.poses, found.seen):
+        x, y, _ = spec.origin(pose)
+        out.append(LocatedFrame(spec.name, float(x), float(y), float(z), float(pose[2]), bool(spec.oriented),
+                                bool(seen), int(spec.group), (float(pose[0]), float(pose[1]))))
+    return out
 
 
 def gripper_yaw(angle: float, symmetry: float = math.pi / 2, home: float = -math.pi / 2) -> float:
@@ -114,7 +68,10 @@ def gripper_yaw(angle: float, symmetry: float = math.pi / 2, home: float = -math
     return float(yaw)
 
 
-def frame_near(frames: Sequence[LocatedFrame], point) -> LocatedFrame:
-    """The frame whose origin is closest to ``point`` in x-y (the object a path grasps there)."""
-    xy = np.asarray(point, float)[:2]
-    return min(frames, key=lambda f: float(np.hypot(f.x - xy[0], f.y - xy[1])))
+def angle_error(a, b, symmetry: float = 2 * math.pi) -> np.ndarray:
+    """|a - b| modulo ``symmetry``, folded into [0, symmetry / 2] (radians)."""
+    d = np.mod(np.asarray(a, float) - np.asarray(b, float) + symmetry / 2, symmetry) - symmetry / 2
+    return np.abs(d)
+
+
+__all__ = ["LocatedFrame", "located_frames", "gripper_yaw", "angle_error"]

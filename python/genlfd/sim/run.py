@@ -11,168 +11,149 @@ from pathlib import Path
 
 import numpy as np
 
+from genlfd.errors import InvalidInput
 from genlfd.sim.evaluation import FAILURES, evaluate
-from genlfd.sim.policy import DEFAULT_COMPONENTS, FixedPathPolicy, TPGMMPolicy
 from genlfd.sim.progress import ProgressBar
 from genlfd.sim.scene import Scene
 from genlfd.sim.tasks import get_task
 from genlfd.sim.teacher import record_demonstrations
 
 N_DEMOS = 5
+from genlfd.pipeline import DEFAULT_COMPONENTS  # noqa: E402  (one default for every command)
+FRAME_SOURCES = ("image", "known")
 
 
-def load_demonstrations(folder, task, oriented=None) -> list[dict]:
-    """Paths, images and true frames of a demonstration folder written by ``genlfd teach``."""
-    from genlfd.sim.recording import load_demonstrations as load
+def train(folder, task, frames: str = "image", n_components: int = DEFAULT_COMPONENTS, seed: int = 0,
+          model: str = "tpgmm"):
+    """Train on a recorded folder with the ordinary pipeline; returns the task model, its training
+    summary, the frames' ground truth (for scoring) and the contenders to evaluate.
 
-    return load(folder, tuple(task.objects), oriented=task.oriented if oriented is None else oriented)
-
-
-def train(demos: list[dict], n_components: int = DEFAULT_COMPONENTS, seed: int = 0, model: str = "tpgmm"):
-    """The TP-GMM policy and the fixed-path baseline from demonstrations (dicts with path, frames)."""
-    paths = [d["path"] for d in demos]
-    policy = TPGMMPolicy.fit(paths, [d["frames"] for d in demos], n_components=n_components, random_state=seed,
-                             model=model)
-    return policy, FixedPathPolicy(paths)
-
-
-def source_for(task, model: str, frame_source=None):
-    """The frame source factory (scene -> FrameSource) a model trains and runs on.
-
-    A ring model is given every object's yaw and finds the orientation-less frames itself; the
-    plain TP-GMM uses the task's declared choice.
+    ``frames="image"``: the model finds its frames in the camera image (the robot's only sensor);
+    the contenders are the camera policy, the oracle (the same model on true lead poses) and the
+    fixed-path baseline. ``frames="known"``: the model is given the task objects' true poses.
     """
-    if frame_source is not None:
-        return frame_source
-    if model == "ring":
-        return lambda scene: task.frame_source(scene, oriented=tuple(task.objects))
-    return task.frame_source
+    from genlfd.demos import load_demonstrations
+    from genlfd.pipeline import train as train_task
+    from genlfd.sim.policy import CameraPolicy, FixedPathPolicy, LeadPosePolicy
+    from genlfd.sim.scoring import FrameTruth
+
+    if frames not in FRAME_SOURCES:
+        raise InvalidInput(f"frames must be one of {FRAME_SOURCES}, got {frames!r}")
+    task_model, summary = train_task(folder, frames=frames, model=model, n_components=n_components, seed=seed)
+    truth = FrameTruth(task, task_model, folder)
+    ds = load_demonstrations(folder).training_set()
+    baseline = FixedPathPolicy(ds.paths)
+    leads = LeadPosePolicy(task_model)
+    contenders = {}
+    if frames == "image":
+        camera = CameraPolicy(task_model)
+        contenders["model"] = lambda scene: camera.plan
+        contenders["oracle"] = lambda scene: (lambda obs: leads.plan(truth.true_leads(scene)))
+    else:
+        names = task_model.frame_names
+
+        def known(scene):
+            poses = [(*scene.object_pose(n)[0][:2], scene.object_pose(n)[1]) for n in names]
+            return lambda obs: leads.plan(poses)
+
+        contenders["model"] = known
+    contenders["fixed_path"] = lambda scene: (lambda obs: baseline.plan())
+    return task_model, summary, truth, contenders
 
 
-def olf_summary(policy, frames, t) -> dict:
-    """Learnt orientation-less flags and ring radii per frame, or {} when the model has none."""
-    flags = policy.olf_flags
-    if flags is None:
-        return {}
-    out = {}
-    times = np.array([t[0], t[len(t) // 2], t[-1]])
-    for p, (frame, flag) in enumerate(zip(frames, flags)):
-        radius, _ = policy.model.ring_radius(p, times)
-        out[frame.name] = (f"{'orientation-less (ring)' if flag else 'oriented'}; ring radius at t = "
-                           + ", ".join(f"{a:.2f} s: {r * 1000:.0f} mm" for a, r in zip(times, np.asarray(radius))))
+def figures(result: dict, summary: dict, truth) -> dict:
+    """The JSON-able figures of an evaluation: the model's, then the oracle's and the baseline's."""
+    model = result["model"]
+    out = {k: v for k, v in model.items() if k != "trials"}
+    for name in ("oracle", "fixed_path"):
+        if name in result:
+            out[f"{name}_success_rate"] = result[name]["success_rate"]
+            out[f"{name}_failures"] = result[name]["failures"]
+    out["learnt"] = learnt(summary, truth)
     return out
 
 
-def figures(result: dict) -> dict:
-    """The JSON-able figures of an evaluation (no per-trial objects)."""
-    out = {k: v for k, v in result.items() if k not in ("trials", "baseline_trials")}
-    return out
+def learnt(summary: dict, truth) -> dict:
+    """What training chose from the demonstrations, in the summary's words."""
+    return {"frames": [s["name"] for s in summary.get("frames_used", [])],
+            "on": truth.describe(),
+            "orientation_less": summary.get("orientation_less", {}),
+            "anchors_m": summary.get("anchors_m", {}),
+            "yaw_order": summary.get("yaw_order", 0),
+            "leads": len(summary.get("leads", [])) or None,
+            "candidate_frames": summary.get("candidate_frames")}
+
+
+def _contenders_total(frames: str) -> int:
+    return 3 if frames == "image" else 2
 
 
 def run_evaluate(task_name: str, trials: int, seed: int, demos_folder=None, n_demos: int = N_DEMOS,
-                 n_components: int = DEFAULT_COMPONENTS, show_progress: bool = True, frame_source=None,
-                 model: str = "tpgmm") -> dict:
-    """Teach (or load) demonstrations, train, and evaluate over ``trials`` new scenes with the baseline.
+                 n_components: int = DEFAULT_COMPONENTS, show_progress: bool = True, model: str = "tpgmm",
+                 frames: str = "image") -> dict:
+    """Teach (or load) demonstrations, train, and evaluate every contender over ``trials`` new scenes."""
+    import tempfile
 
-    ``frame_source`` (callable scene -> FrameSource) replaces the task's true frames everywhere.
-    """
     task = get_task(task_name)
-    frame_source = source_for(task, model, frame_source)
-    total = (0 if demos_folder else n_demos) + 1 + 2 * trials
-    bar = ProgressBar(total, enabled=show_progress)
+    bar = ProgressBar((0 if demos_folder else n_demos) + 1 + _contenders_total(frames) * trials, enabled=show_progress)
     scene = Scene()
+    tmp = None
     try:
-        if demos_folder:
-            oriented = tuple(task.objects) if model == "ring" else task.oriented
-            demos = load_demonstrations(demos_folder, task, oriented)
-        else:
+        if demos_folder is None:
+            tmp = tempfile.TemporaryDirectory(prefix="genlfd-eval-")
+            demos_folder = Path(tmp.name) / "demos"
             bar.set_stage("teaching")
-            demos = record_demonstrations(task, None, n_demos, seed, scene=scene, progress=lambda d, n: bar.advance(1),
-                                          frame_source=frame_source(scene))
+            record_demonstrations(task, demos_folder, n_demos, seed, scene=scene, progress=lambda d, n: bar.advance(1))
         bar.set_stage("training")
-        policy, baseline = train(demos, n_components, seed, model)
+        task_model, summary, truth, contenders = train(demos_folder, task, frames, n_components, seed, model)
         bar.advance(1, "testing")
-        result = evaluate(task, policy, baseline, trials, seed, scene=scene, progress=lambda: bar.advance(1),
-                          frame_source=frame_source)
+        result = evaluate(task, contenders, trials, seed, scene=scene, truth=truth, task_model=task_model,
+                          progress=lambda: bar.advance(1))
     finally:
         bar.close()
         scene.close()
-    out = figures(result)
-    out.update(task=task.name, seed=int(seed), n_demos=len(demos), n_components=int(n_components), model=model)
-    if model != "ring" and frame_source is task.frame_source:
-        out["orientation_less_frames_declared"] = [n for n in task.objects if n not in task.oriented]
-    flags = policy.olf_flags
-    if flags is not None:
-        out["olf_flags"] = {f.name: bool(v) for f, v in zip(demos[0]["frames"], flags)}
+        if tmp is not None:
+            tmp.cleanup()
+    out = figures(result, summary, truth)
+    out.update(task=task.name, seed=int(seed), n_demos=len(summary["training"]), n_components=int(n_components),
+               model=model, frames=frames)
     return out
 
 
 def run_demo(output, seed: int = 0, n_demos: int = N_DEMOS, n_scenes: int = 20, n_components: int = DEFAULT_COMPONENTS,
-             task_name: str = "pick-and-place", show_progress: bool = True, frame_source=None,
-             model: str = "tpgmm", frames: str = "known") -> dict:
-    """Record demonstrations, train, test on new scenes, write the report folder; return the figures.
-
-    ``frame_source`` (callable scene -> FrameSource) replaces the task's true frames everywhere.
-    ``frames="image"``: train an image task model on the recorded folder (genlfd.pipeline) and
-    test with frames found in each new camera image (genlfd.sim.image_frames.ImageFrames).
-    """
+             task_name: str = "pick-and-place", show_progress: bool = True, model: str = "tpgmm",
+             frames: str = "image") -> dict:
+    """Record demonstrations, train, test on new scenes, write the report folder; return the figures."""
     from genlfd.report.sim_report import write_sim_report
 
     start = time.perf_counter()
     task = get_task(task_name)
-    frame_source = source_for(task, model, frame_source)
     output = Path(output)
-    bar = ProgressBar(n_demos + 2 + 2 * n_scenes + 2, enabled=show_progress)
+    bar = ProgressBar(n_demos + 2 + _contenders_total(frames) * n_scenes + 2, enabled=show_progress)
     scene = Scene()
     try:
         bar.set_stage("recording demonstrations")
         demo_folder = output / "demonstrations"
         demos = record_demonstrations(task, demo_folder, n_demos, seed, scene=scene, progress=lambda d, n: bar.advance(1),
-                                      overwrite=True, frame_source=frame_source(scene))
-        bar.set_stage("training the TP-GMM")
-        policy, baseline = train(demos, n_components, seed, model)
-        if frames == "image":
-            from genlfd.sim.image_frames import ImageFrames, train_image_policy
-
-            policy, task_model, _ = train_image_policy(demo_folder, n_components, seed, model)
-            task_model.save(output / "model.json")
-            frame_source = lambda s: ImageFrames(task_model)  # noqa: E731
-        else:
-            policy.model.save(str(output / "model.json"))
+                                      overwrite=True)
+        bar.set_stage("training")
+        task_model, summary, truth, contenders = train(demo_folder, task, frames, n_components, seed, model)
+        task_model.save(output / "model.json")
         bar.advance(2, f"testing on {n_scenes} new scenes")
-        result = evaluate(task, policy, baseline, n_scenes, seed, scene=scene, progress=lambda: bar.advance(1),
-                          keep_images=True, frame_source=frame_source)
+        result = evaluate(task, contenders, n_scenes, seed, scene=scene, truth=truth, task_model=task_model,
+                          progress=lambda: bar.advance(1), keep_images=True)
         bar.set_stage("writing the report")
-        summary = figures(result)
-        olf = olf_summary(policy, demos[0]["frames"], policy.t) if frames != "image" else {}
-        summary.update(task=task.name, seed=int(seed), n_demos=len(demos), n_components=int(n_components), model=model,
-                       demonstrations=str(demo_folder), model_file=str(output / "model.json"), frames=frames)
-        if olf:
-            summary["olf_flags"] = {f.name: bool(v) for f, v in zip(demos[0]["frames"], policy.olf_flags)}
-            _mark_learnt_flags(demos, result["trials"], policy.olf_flags)
-        else:
-            summary["orientation_less_frames_declared"] = [n for n in task.objects if n not in task.oriented]
-        index = write_sim_report(output, scene.camera, demos, result["trials"], summary, olf=olf or None)
+        out = figures(result, summary, truth)
+        out.update(task=task.name, seed=int(seed), n_demos=len(demos), n_components=int(n_components), model=model,
+                   demonstrations=str(demo_folder), model_file=str(output / "model.json"), frames=frames)
+        index = write_sim_report(output, scene.camera, demos, result["model"]["trials"], out, task_model=task_model)
         bar.advance(2, "done")
     finally:
         bar.close()
         scene.close()
-    summary["report"] = str(index)
-    summary["wall_time_s"] = time.perf_counter() - start
-    return summary
-
-
-def _mark_learnt_flags(demos, trials, flags) -> None:
-    """Draw frames the model found orientation-less as rings in the report."""
-    from dataclasses import replace
-
-    for item in [*demos, *trials]:
-        frames = item["frames"] if isinstance(item, dict) else item.frames
-        marked = [replace(f, oriented=not bool(flag)) for f, flag in zip(frames, flags)]
-        if isinstance(item, dict):
-            item["frames"] = marked
-        else:
-            item.frames = marked
+    out["report"] = str(index)
+    out["wall_time_s"] = time.perf_counter() - start
+    return out
 
 
 def model_name(result: dict) -> str:
@@ -181,42 +162,74 @@ def model_name(result: dict) -> str:
 
 
 def frames_line(result: dict) -> str:
-    """Which frames were treated as orientation-less, and who decided."""
-    if result.get("frames") == "image":
-        return "frames: lead frames found in the camera image by an image task model (genlfd.sim.image_frames)"
-    if "olf_flags" in result:
-        flags = ", ".join(f"{k} {'OLF' if v else 'OF'}" for k, v in result["olf_flags"].items())
-        return f"frames (orientation-less flags learnt by the ring model): {flags}"
-    declared = result.get("orientation_less_frames_declared")
-    if declared is None:
-        return "frames: the task's true object frames"
-    return f"frames: true object poses; declared orientation-less by the task: {', '.join(declared) or 'none'}"
+    """Where the frames came from and what training chose, in plain words."""
+    info = result.get("learnt", {})
+    parts = []
+    for name in info.get("frames", []):
+        olf = info.get("orientation_less", {}).get(name)
+        kind = "orientation-less" if olf else "oriented"
+        anchor = info.get("anchors_m", {}).get(name)
+        at = f", anchored {np.hypot(*anchor) * 1000:.0f} mm from its keypoint" if anchor else ""
+        parts.append(f"{name} (on the {info.get('on', {}).get(name, '?')}; {kind}{at})")
+    source = ("found in the camera image" if result.get("frames") == "image"
+              else "given as the objects' true poses (--frames known)")
+    yaw = info.get("yaw_order")
+    yaw_text = f"; gripper yaw learnt, symmetric every {360 // yaw} degrees" if yaw else ""
+    return f"frames {source}: {', '.join(parts)}{yaw_text}"
 
 
 def failure_rows(result: dict) -> list[list]:
-    """Rows (category, count, share) of both the model and the baseline, for a table."""
-    n = result["n_trials"]
+    """Rows (category, model, oracle, fixed path) of the failure counts, for a table."""
     rows = []
     for name in FAILURES:
-        a = result["failures"][name]
-        b = result.get("fixed_path_failures", {}).get(name, 0)
-        rows.append([name.replace("_", " "), a, f"{a / n:.0%}", b, f"{b / n:.0%}"])
+        row = [name.replace("_", " "), result["failures"][name]]
+        if "oracle_failures" in result:
+            row.append(result["oracle_failures"][name])
+        row.append(result.get("fixed_path_failures", {}).get(name, 0))
+        rows.append(row)
     return rows
 
 
-def print_demo_summary(summary: dict) -> None:
-    """The demo's figures: success rate beside the baseline, failures, path metrics, where the report is."""
+def failure_header(result: dict) -> list:
+    return ["failure", "model"] + (["oracle"] if "oracle_failures" in result else []) + ["fixed path"]
+
+
+def success_line(result: dict) -> str:
+    oracle = f"   oracle (true frames) {result['oracle_success_rate']:.2f}" if "oracle_success_rate" in result else ""
+    return (f"success rate {result['success_rate']:.2f}{oracle}   fixed-path baseline "
+            f"{result['fixed_path_success_rate']:.2f}")
+
+
+def localisation_line(result: dict) -> str:
+    loc = result.get("localisation")
+    if not loc or loc.get("median_m") is None:
+        return ""
+    return (f"localisation of {loc['n_frames']} lead frames against truth: median {loc['median_m'] * 1000:.2f} mm, "
+            f"95th percentile {loc['p95_m'] * 1000:.2f} mm, yaw median {loc['yaw_median_deg']:.2f} deg; "
+            f"grasp yaw error median {loc['grasp_yaw_median_deg']:.2f} deg")
+
+
+def print_summary(result: dict) -> None:
+    """The figures of an evaluation or demo as the CLI prints them."""
     from genlfd.cli._output import format_table
 
-    n = summary["n_trials"]
+    print(frames_line(result))
+    print(success_line(result))
+    line = localisation_line(result)
+    if line:
+        print(line)
+    print()
+    print(format_table(failure_header(result), failure_rows(result)))
+    if result["metrics"]:
+        print()
+        print(metrics_table(result["metrics"]))
+
+
+def print_demo_summary(summary: dict) -> None:
+    """The demo's figures: success rate beside the oracle and baseline, failures, path metrics, the report."""
     print(f"{summary['task']}: trained {model_name(summary)} on {summary['n_demos']} demonstrations, "
-          f"tested in {n} new scenes (seed {summary['seed']})")
-    print(frames_line(summary))
-    print(f"success rate {summary['success_rate']:.2f}   (fixed-path baseline {summary['fixed_path_success_rate']:.2f})")
-    print()
-    print(format_table(["failure", "model", "share", "fixed path", "share"], failure_rows(summary)))
-    print()
-    print(metrics_table(summary["metrics"]))
+          f"tested in {summary['n_trials']} new scenes (seed {summary['seed']})")
+    print_summary(summary)
     print()
     print(f"report: {summary['report']}  (demonstrations in {summary['demonstrations']}, model {summary['model_file']}); "
           f"{summary['wall_time_s']:.1f} s")

@@ -1,5 +1,5 @@
-"""The simulated workcell: a UR5 with a parallel-jaw gripper on a table, a cube, an open box and an
-overhead camera (PyBullet, headless by default).
+"""The simulated workcell: a UR5 with a parallel-jaw gripper on a table, a cube, an open box, a few
+flat distractors and an overhead camera (PyBullet, headless by default).
 
 World frame: the robot base at the origin on the table top (z = 0), x away from the robot.
 Settings (friction, gear constraint, motor gains, solver iterations) follow measurements of a
@@ -18,6 +18,7 @@ import numpy as np
 
 from genlfd.errors import GenlfdError, InvalidInput
 from genlfd.sim import assets
+from genlfd.observation import Observation
 from genlfd.sim.camera import depth_buffer_to_metres, opengl_to_camera
 
 TIME_STEP = 1.0 / 240.0
@@ -40,6 +41,15 @@ CAMERA_UP = (1.0, 0.0, 0.0)
 CAMERA_FOV_DEG = 45.0
 CAMERA_NEAR = 0.1
 CAMERA_FAR = 2.0
+# Image size and texture variant chosen by ``genlfd experiment sim-camera`` (see docs/simulator.md):
+# the cheapest setting at which every task object keeps enough matched keypoint frames.
+DEFAULT_IMAGE_SIZE = (960, 720)
+DEFAULT_TEXTURES = "dense"
+# The occluding card of :meth:`Scene.cover`: this far above the covered face, this thick (metres).
+CARD_GAP = 0.0025
+CARD_THICKNESS = 0.0005
+# Where distractors a scene does not use wait: off the table, behind the robot, out of view.
+_PARKING = (-1.5, 0.0, 0.0)
 
 # A "pointing down" arm posture IK starts from; home is the TCP pose reached from it.
 _SEED_JOINTS = (0.0, -1.9, 1.9, -1.57, -1.57, 0.0)
@@ -80,23 +90,6 @@ class ObjectPose:
     yaw: float
 
 
-@dataclass
-class Observation:
-    """What the overhead camera sees before a motion.
-
-    Attributes
-    ----------
-    rgb : ndarray, shape (H, W, 3), uint8
-    depth : ndarray, shape (H, W), float32
-        Camera-frame depth Z in metres.
-    camera : genlfd.Camera
-    """
-
-    rgb: np.ndarray
-    depth: np.ndarray
-    camera: object
-
-
 class Scene:
     """The workcell. One PyBullet world per instance (``gui=True`` opens a window).
 
@@ -107,11 +100,26 @@ class Scene:
     image_size : (int, int)
         Camera image (width, height) in pixels.
     texture_seed : int
-        Seed of the procedural textures of table, cube and box (fixed per workcell, so the
-        objects look the same in every scene, as real objects do).
+        Seed of the procedural textures of table, objects, distractors and card (fixed per
+        workcell, so the objects look the same in every scene, as real objects do).
+    textures : str
+        Texture variant, a key of :data:`genlfd.sim.assets.TEXTURE_VARIANTS`.
+
+    Attributes
+    ----------
+    objects : dict of str to int
+        Body id of every object: ``cube``, ``box`` and the distractors.
+    distractors : dict of str to int
+        Body ids of the distractors alone (:data:`genlfd.sim.distractors.DISTRACTORS`).
     """
 
-    def __init__(self, gui: bool = False, image_size: tuple[int, int] = (640, 480), texture_seed: int = 7):
+    def __init__(self, gui: bool = False, image_size: tuple[int, int] = DEFAULT_IMAGE_SIZE, texture_seed: int = 7,
+                 textures: str = DEFAULT_TEXTURES):
+        self.width, self.height = (int(image_size[0]), int(image_size[1]))
+        if self.width < 16 or self.height < 16:
+            raise InvalidInput(f"image_size must be at least 16 x 16 pixels, got {image_size}")
+        if textures not in assets.TEXTURE_VARIANTS:
+            raise InvalidInput(f"texture variant must be one of {sorted(assets.TEXTURE_VARIANTS)}, got {textures!r}")
         with _quiet_stdout():  # pybullet prints its build time and argv on stdout (C level)
             import pybullet as p
             from pybullet_utils.bullet_client import BulletClient
@@ -122,19 +130,16 @@ class Scene:
         c.setGravity(0, 0, -9.81)
         c.setTimeStep(TIME_STEP)
         c.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS, numSubSteps=0)
-        self.width, self.height = (int(image_size[0]), int(image_size[1]))
-        if self.width < 16 or self.height < 16:
-            raise InvalidInput(f"image_size must be at least 16 x 16 pixels, got {image_size}")
-        self._textures = {
-            "table": c.loadTexture(str(assets.texture_file("table", texture_seed, base=(150, 140, 120), n_shapes=0, noise=2.0))),
-            "cube": c.loadTexture(str(assets.texture_file("cube", texture_seed + 1, base=(235, 235, 235), n_shapes=14))),
-            "box": c.loadTexture(str(assets.texture_file("box", texture_seed + 2, base=(150, 100, 60), n_shapes=30))),
-        }
+        self.textures = textures
+        self._textures = {part: c.loadTexture(str(assets.part_texture(part, texture_seed, textures)))
+                          for part in assets.PART_LOOKS}
         self.table = self._make_table()
         self._load_robot()
         self.cube = self._make_cube()
         self.box = self._make_box()
-        self.objects = {"cube": self.cube, "box": self.box}
+        self.distractors = self._make_distractors()
+        self.objects = {"cube": self.cube, "box": self.box, **self.distractors}
+        self._cards: list[int] = []
         self._view = c.computeViewMatrix(CAMERA_EYE, CAMERA_TARGET, CAMERA_UP)
         self._proj = c.computeProjectionMatrixFOV(CAMERA_FOV_DEG, self.width / self.height, CAMERA_NEAR, CAMERA_FAR)
         self.camera = opengl_to_camera(self._view, self._proj, self.width, self.height)
@@ -241,6 +246,20 @@ class Scene:
         c.changeDynamics(body, -1, lateralFriction=CONTACT_FRICTION)
         return body
 
+    def _make_distractors(self) -> dict[str, int]:
+        """One static, textured body per distractor, its origin on the table under its centre."""
+        from genlfd.sim.distractors import DISTRACTORS
+
+        c = self.client
+        bodies = {}
+        for name, size in DISTRACTORS.items():
+            half = [v / 2 for v in size]
+            col = c.createCollisionShape(c.GEOM_BOX, halfExtents=half, collisionFramePosition=(0, 0, half[2]))
+            body = c.createMultiBody(0, col, self._textured_mesh(size, (0, 0, half[2])), basePosition=_PARKING)
+            c.changeVisualShape(body, -1, textureUniqueId=self._textures[name], rgbaColor=(1, 1, 1, 1))
+            bodies[name] = body
+        return bodies
+
     def _solve_home(self) -> list[float]:
         c = self.client
         for j, q in zip(self.arm_joints, _SEED_JOINTS):
@@ -282,29 +301,80 @@ class Scene:
             c.setJointMotorControl2(self.robot, j, c.POSITION_CONTROL, targetPosition=target, force=40, maxVelocity=0.2)
 
     def place(self, poses: dict[str, ObjectPose]) -> None:
-        """Reset the arm and put each named object at its pose, at rest on the table."""
+        """Reset the arm and put each named object at its pose, at rest on the table.
+
+        Distractors not named are parked out of view; cards laid by :meth:`cover` are removed.
+        """
         c = self.client
         unknown = set(poses) - set(self.objects)
         if unknown:
             raise InvalidInput(f"unknown object(s) {sorted(unknown)}; the scene has {sorted(self.objects)}")
         self.reset_robot()
+        for card in self._cards:
+            c.removeBody(card)
+        self._cards = []
+        for k, (name, body) in enumerate(self.distractors.items()):
+            if name not in poses:
+                park = (_PARKING[0] - 0.3 * k, *_PARKING[1:])
+                c.resetBasePositionAndOrientation(body, park, (0, 0, 0, 1))
         for name, pose in poses.items():
             z = CUBE_SIZE / 2 if name == "cube" else 0.0
             body = self.objects[name]
             c.resetBasePositionAndOrientation(body, (pose.x, pose.y, z), c.getQuaternionFromEuler((0, 0, pose.yaw)))
             c.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0))
 
+    def cover(self, name: str, fraction: float = 1.0 / 3.0, side: float = 0.0) -> int:
+        """Lay a thin textured card over part of an object's top face; returns the card's body id.
+
+        The card is visual only (it has no collision shape, so nothing touches it), lies
+        :data:`CARD_GAP` above the face and hides ``fraction`` of the face's area from the side
+        ``side`` points to (radians in the object's frame; 0 = its +x side). It stays where it is
+        laid until the next :meth:`place`.
+
+        Raises
+        ------
+        InvalidInput
+            Unknown object, fraction outside (0, 1], non-finite side.
+        """
+        from genlfd.sim.distractors import card_geometry, half_extents
+
+        c = self.client
+        top = self.object_top_height(name)
+        (cx, cy), (depth, width) = card_geometry(*half_extents(name), float(fraction), float(side))
+        centre, yaw = self.object_pose(name)
+        cos, sin = math.cos(yaw), math.sin(yaw)
+        position = (centre[0] + cos * cx - sin * cy, centre[1] + sin * cx + cos * cy, top + CARD_GAP + CARD_THICKNESS / 2)
+        vis = self._textured_mesh((depth, width, CARD_THICKNESS))
+        card = c.createMultiBody(0, -1, vis, basePosition=position,
+                                 baseOrientation=c.getQuaternionFromEuler((0, 0, yaw + side)))
+        c.changeVisualShape(card, -1, textureUniqueId=self._textures["card"], rgbaColor=(1, 1, 1, 1))
+        self._cards.append(card)
+        return card
+
     def step(self, n: int = 1) -> None:
         for _ in range(n):
             self.client.stepSimulation()
 
+    def _body(self, name: str) -> int:
+        try:
+            return self.objects[name]
+        except KeyError:
+            raise InvalidInput(f"unknown object {name!r}; the scene has {sorted(self.objects)}") from None
+
     def object_pose(self, name: str) -> tuple[np.ndarray, float]:
-        """Centre (3,) in metres and yaw (radians) of a named object."""
-        pos, orn = self.client.getBasePositionAndOrientation(self.objects[name])
+        """Base position (3,) in metres and yaw (radians) of a named object (the cube's base is its
+        centre; the box's and the distractors' lie on the table under their centres)."""
+        pos, orn = self.client.getBasePositionAndOrientation(self._body(name))
         return np.array(pos), float(self.client.getEulerFromQuaternion(orn)[2])
 
     def object_top_height(self, name: str) -> float:
-        """Height of the object's top face (cube) or rim (box) above the table when upright, metres."""
+        """Height of the object's top face (cube, distractors) or rim (box) above the table when
+        upright, metres."""
+        from genlfd.sim.distractors import DISTRACTORS
+
+        self._body(name)
+        if name in DISTRACTORS:
+            return DISTRACTORS[name][2]
         return CUBE_SIZE if name == "cube" else BOX_HEIGHT
 
     def tcp_position(self) -> np.ndarray:

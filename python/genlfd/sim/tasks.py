@@ -46,11 +46,15 @@ class Task:
         The scene's objects and their randomisation ranges.
     pick, place : str
         Names of the picked object and of the container.
-    oriented : tuple of str
-        Objects whose frame rotation the model uses. The others are orientation-less frames: the
-        path may approach them from any side (the cube and the square box look the same every 90
-        degrees and are approached from above), so their yaw carries no information about the
-        path, and a model that used it would have to learn the transport in randomly turned axes.
+    pick_symmetry : float
+        The picked object looks the same every this many radians (the cube: 90 degrees). Used
+        only to score a grasp's yaw against the teacher's; the model learns its own.
+    distractors : (int, int)
+        Every scene also holds between these many textured distractor objects (inclusive),
+        placed at random, that the teacher ignores.
+
+    Nothing here says which objects matter or which frames are orientation-less: the model
+    learns both from the demonstrations.
     """
 
     name: str
@@ -58,24 +62,22 @@ class Task:
     objects: dict = field(default_factory=dict)
     pick: str = "cube"
     place: str = "box"
-    oriented: tuple = ()
-
-    def frame_source(self, scene: Scene, oriented=None, **options):
-        """The simulator's true frames of this task's objects (see :class:`~genlfd.sim.frames.TrueFrames`);
-        ``oriented`` overrides which of them keep their rotation in the model."""
-        from genlfd.sim.frames import TrueFrames
-
-        chosen = self.oriented if oriented is None else tuple(oriented)
-        return TrueFrames(scene, tuple(self.objects), oriented=chosen, **options)
+    pick_symmetry: float = math.pi / 2
+    distractors: tuple = (2, 4)
 
     def sample(self, rng: np.random.Generator) -> dict[str, ObjectPose]:
-        """Draw one scene's object poses (every object independently, uniformly over its ranges)."""
+        """Draw one scene's object poses (every object independently, uniformly over its ranges),
+        then its distractors (:func:`genlfd.sim.distractors.sample_distractors`)."""
+        from genlfd.sim.distractors import sample_distractors
+
         poses = {}
         for name, spec in self.objects.items():
             x = rng.uniform(*spec.region.x)
             y = rng.uniform(*spec.region.y)
             yaw = rng.uniform(*spec.yaw) if spec.yaw[1] > spec.yaw[0] else spec.yaw[0]
             poses[name] = ObjectPose(float(x), float(y), float(yaw))
+        if self.distractors[1] > 0:
+            poses.update(sample_distractors(rng, poses, n=self.distractors, pick=self.pick, place=self.place))
         return poses
 
     def scene_poses(self, seed: int, n: int) -> list[dict[str, ObjectPose]]:

@@ -96,9 +96,17 @@ class ScriptedTeacher:
     def waypoints(self, poses: dict[str, ObjectPose]) -> list[Waypoint]:
         return pick_and_place_waypoints(poses[self.task.pick], poses[self.task.place], self.grasp_hold, self.drop_hold)
 
+    def yaw(self, poses: dict[str, ObjectPose]) -> float:
+        """The gripper yaw a person chooses: square to the picked object, the turn nearest the
+        wrist's home (:func:`genlfd.sim.frames.gripper_yaw`), held for the whole motion."""
+        from genlfd.sim.frames import gripper_yaw
+
+        return gripper_yaw(poses[self.task.pick].yaw, self.task.pick_symmetry)
+
     def path(self, poses: dict[str, ObjectPose]) -> np.ndarray:
-        """The demonstrated path (200, 5) for a scene with these object poses."""
-        return interpolate(self.waypoints(poses))
+        """The demonstrated path (200, 6): t, x, y, z, g and the gripper yaw (radians)."""
+        xyzg = interpolate(self.waypoints(poses))
+        return np.column_stack([xyzg, np.full(len(xyzg), self.yaw(poses))])
 
 
 def grasp_index(path: np.ndarray) -> int:
@@ -107,12 +115,15 @@ def grasp_index(path: np.ndarray) -> int:
     return int(closed[0]) if len(closed) else len(path) - 1
 
 
-def record_demonstrations(task: Task, folder, n_demos: int, seed: int = 0, *, scene=None, frame_source=None,
-                          progress=None, max_attempts: Optional[int] = None, overwrite: bool = False) -> list[dict]:
+def record_demonstrations(task: Task, folder, n_demos: int, seed: int = 0, *, scene=None, progress=None,
+                          max_attempts: Optional[int] = None, overwrite: bool = False) -> list[dict]:
     """Teach ``n_demos`` successful demonstrations in random scenes and write each one at once.
 
     A demonstration is kept only if executing it in the simulator succeeds (the cube at rest in
-    the box, no collision); the camera image is taken before the motion.
+    the box, no collision); the camera image is taken before the motion. What a real recording
+    holds is written: image, depth, camera, the path with the gripper's yaw and state. The
+    objects' true poses go into the folder as known frames too, for scoring and for
+    ``--frames known``; training on image frames never reads them.
 
     Parameters
     ----------
@@ -124,8 +135,6 @@ def record_demonstrations(task: Task, folder, n_demos: int, seed: int = 0, *, sc
         Scene k is drawn from ``numpy.random.default_rng([seed, k])``.
     scene : Scene, optional
         Reused if given (else one is created and closed).
-    frame_source : FrameSource, optional
-        Default: the task's true frames on the scene (``task.frame_source(scene)``).
     progress : callable(done, total), optional
     overwrite : bool
         Replace a demonstration folder already at ``folder``.
@@ -133,10 +142,10 @@ def record_demonstrations(task: Task, folder, n_demos: int, seed: int = 0, *, sc
     Returns
     -------
     list of dict
-        Per kept demonstration: ``path`` (200, 5), ``frames``, ``image``, ``poses``, ``scene_index``.
+        Per kept demonstration: ``path`` (200, 6: t, x, y, z, g, yaw), ``image`` (RGB),
+        ``poses`` (true object poses, distractors included), ``scene_index``.
     """
     from genlfd.sim.executor import Executor
-    from genlfd.sim.frames import frame_near, gripper_yaw
     from genlfd.sim.recording import add_demonstration, open_folder
     from genlfd.sim.scene import Scene
 
@@ -148,7 +157,6 @@ def record_demonstrations(task: Task, folder, n_demos: int, seed: int = 0, *, sc
         writer = None
         if folder is not None:
             writer = open_folder(folder, task, scene.camera, seed, overwrite=overwrite)
-        source = frame_source or task.frame_source(scene)
         teacher = ScriptedTeacher(task)
         executor = Executor(scene)
         kept: list[dict] = []
@@ -160,15 +168,13 @@ def record_demonstrations(task: Task, folder, n_demos: int, seed: int = 0, *, sc
             scene.place(poses)
             scene.step(5)
             obs = scene.observe()
-            frames = source.locate(obs)
             path = teacher.path(poses)
-            yaw = gripper_yaw(frame_near(frames, path[grasp_index(path), 1:3]).angle)
-            result = executor.execute(path, yaw=yaw)
+            result = executor.execute(path[:, :5], yaw=path[:, 5])
             if not (task.success(scene) and not result.collided):
                 continue
             if writer is not None:
-                add_demonstration(writer, obs, path, frames)
-            kept.append({"path": path, "frames": frames, "image": obs.rgb, "poses": poses, "scene_index": k})
+                add_demonstration(writer, obs, path, poses, scene, task)
+            kept.append({"path": path, "image": obs.rgb, "poses": poses, "scene_index": k})
             if progress:
                 progress(len(kept), n_demos)
         if len(kept) < n_demos:

@@ -1,0 +1,190 @@
+"""Which frames keep their rotation, and how the gripper's yaw relates to them: both chosen from
+the demonstrations.
+
+**Orientation-less frames.** A frame whose object may be turned freely without changing the path
+(a cube grasped from above, a square box entered from above) must be seen with world-aligned
+axes; otherwise every test scene whose object is turned beyond what the demonstrations covered
+rotates the path with it. GENLFD.md section 5 classifies frames from the eigen-structure of a
+smoothed fit; measured, that verdict is unstable with five demonstrations (issue 3's notes).
+Here the question is asked of the task itself: which choice reproduces a demonstration the model
+has not seen? Every combination of oriented / orientation-less over the relevant frames is fitted
+leave-one-out (2^P x M small fits, P <= 4), and the lowest mean reproduction error wins; on a
+tie the frame is orientation-less (fewer assumptions about the scene). An orientation-less frame
+sits at its anchor (:func:`genlfd.orientation_free_anchor`), the point of its object the path
+relates to; a ring centred on the keypoint would put the grasp on a circle around it instead.
+
+**Gripper yaw.** The recorded yaw enters the model as (cos n yaw, sin n yaw) expressed in every
+frame by n times the frame's angle, so wrap-around never splits a component. n is the smallest
+order for which the demonstrated yaw is consistent (circular spread within
+:data:`YAW_SPREAD_DEG`) relative to some frame at some time: a cube grasped at any of its four
+sides gives n = 4, an object grasped one way only n = 1.
+"""
+
+from __future__ import annotations
+
+import itertools
+from typing import Optional, Sequence
+
+import numpy as np
+
+from genlfd.errors import InvalidInput
+
+MAX_EXHAUSTIVE = 4  # frames; beyond, each frame is decided alone against the others oriented
+YAW_ORDERS = (1, 2, 3, 4, 5, 6)
+YAW_SPREAD_DEG = 10.0  # circular standard deviation that still counts as one yaw
+
+
+def anchors(paths_xy: np.ndarray, lead_poses: np.ndarray) -> np.ndarray:
+    """Anchor (P, 2) of every frame: ``paths_xy`` (M, T, 2), ``lead_poses`` (M, P, 3)."""
+    from genlfd import orientation_free_anchor
+
+    return np.array([orientation_free_anchor(paths_xy, lead_poses[:, p]) for p in range(lead_poses.shape[1])])
+
+
+def leave_one_out_cost(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
+                       seed: int) -> float:
+    """Mean x-y distance (metres) between each demonstration and its reproduction by a TP-GMM
+    fitted on the others, frames built from ``specs`` (FrameSpec) at ``lead_poses`` (M, P, 3)."""
+    from genlfd.fitting import fit_tpgmm
+    from genlfd.task_model import model_frames, model_layout
+
+    M = len(paths)
+    frames = [model_frames(specs, 0, lead_poses[m]) for m in range(M)]
+    costs = []
+    for held in range(M):
+        rest = [m for m in range(M) if m != held]
+        fitted = fit_tpgmm([paths[m] for m in rest], [frames[m] for m in rest], model_layout(0), n_components, seed)
+        means, _ = fitted.reproduce(frames[held], t=paths[held][:, 0])
+        costs.append(np.linalg.norm(np.asarray(means)[:, :2] - paths[held][:, 1:3], axis=1).mean())
+    return float(np.mean(costs))
+
+
+def choose_orientations(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
+                        seed: int = 0) -> tuple:
+    """Decide, per frame, oriented or orientation-less (at its anchor).
+
+    Parameters
+    ----------
+    paths : ndarray (M, T, 5)
+        Columns t, x, y, z, g.
+    lead_poses : ndarray (M, P, 3)
+        Lead frame poses (x, y metres, angle rad) per demonstration.
+    specs : sequence of FrameSpec
+        The P frames (their ``oriented``/``anchor`` are replaced).
+    n_components : int
+    seed : int
+
+    Returns
+    -------
+    specs : list of FrameSpec
+        With the chosen ``oriented`` and ``anchor``.
+    table : list of dict
+        Every combination tried: ``orientation_less`` (frame names) and ``loo_cost_m``.
+    """
+    from dataclasses import replace
+
+    paths = np.asarray(paths, float)
+    lead_poses = np.asarray(lead_poses, float)
+    M, P = lead_poses.shape[:2]
+    if M < 3:  # leave-one-out needs at least two demonstrations to fit on
+        return [replace(s, oriented=True, anchor=(0.0, 0.0)) for s in specs], []
+    anchor = anchors(paths[:, :, 1:3], lead_poses)
+
+    def with_flags(olf):
+        return [replace(s, oriented=not f, anchor=tuple(anchor[p]) if f else (0.0, 0.0))
+                for p, (s, f) in enumerate(zip(specs, olf))]
+
+    if P <= MAX_EXHAUSTIVE:
+        candidates = list(itertools.product((True, False), repeat=P))  # all-OLF first: ties go to OLF
+    else:
+        candidates = [tuple(q == p for q in range(P)) for p in range(P)] + [(False,) * P]
+    table = []
+    for olf in candidates:
+        cost = leave_one_out_cost(paths, lead_poses, with_flags(olf), n_components, seed)
+        table.append({"orientation_less": [s.name for s, f in zip(specs, olf) if f], "loo_cost_m": cost,
+                      "flags": olf})
+    if P <= MAX_EXHAUSTIVE:
+        best = min(table, key=lambda r: r["loo_cost_m"])["flags"]
+    else:  # a frame is orientation-less when that alone beats all oriented
+        base = table[-1]["loo_cost_m"]
+        best = tuple(table[p]["loo_cost_m"] <= base for p in range(P))
+    for r in table:
+        del r["flags"]
+    return with_flags(best), table
+
+
+MAX_JOINT_SUBSETS = 15  # subsets of leads judged leave-one-out together with their orientations
+
+
+def choose_frames(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_relevant: int, n_components: int,
+                  seed: int = 0, candidates: Optional[Sequence[int]] = None) -> tuple:
+    """The relevant frames and their orientations chosen together, leave-one-out.
+
+    Every subset of ``n_relevant`` among ``candidates`` (default: all frames; at most
+    :data:`MAX_JOINT_SUBSETS` subsets) is judged with its best orientation choice
+    (:func:`choose_orientations`); the subset with the lowest leave-one-out cost wins. Judging
+    on held-out demonstrations matters: on its own training demonstrations, a static frame plus
+    the container explains the path about as well as the picked object does (measured in the
+    workcell), because five demonstrations can be fitted by any frames; a held-out one cannot.
+
+    Returns
+    -------
+    chosen : list of int
+        Frame indices, ascending.
+    specs : list of FrameSpec
+        The chosen frames with their orientations and anchors.
+    table : list of dict
+        Per subset: ``frames``, ``orientation_less`` and ``loo_cost_m`` of its best choice.
+    """
+    from math import comb
+
+    P = lead_poses.shape[1]
+    pool = list(range(P)) if candidates is None else sorted(int(c) for c in candidates)
+    k = min(int(n_relevant), len(pool))
+    if comb(len(pool), k) > MAX_JOINT_SUBSETS:
+        raise InvalidInput(f"{comb(len(pool), k)} subsets of {len(pool)} frames is too many to judge leave-one-out "
+                           f"(at most {MAX_JOINT_SUBSETS}); shortlist candidates first")
+    best, table = None, []
+    for subset in itertools.combinations(pool, k):
+        chosen, rows = choose_orientations(paths, lead_poses[:, list(subset)], [specs[i] for i in subset],
+                                           n_components, seed)
+        cost = min(r["loo_cost_m"] for r in rows) if rows else float("nan")
+        olf = [s.name for s in chosen if not s.oriented]
+        table.append({"frames": [specs[i].name for i in subset], "orientation_less": olf, "loo_cost_m": cost})
+        if best is None or cost < best[0]:
+            best = (cost, list(subset), chosen)
+    return best[1], best[2], table
+
+
+def yaw_order(yaw: np.ndarray, frame_angles: np.ndarray) -> int:
+    """The symmetry order n of the demonstrated yaw.
+
+    Parameters
+    ----------
+    yaw : ndarray (M, T)
+        Gripper yaw per demonstration and time, radians.
+    frame_angles : ndarray (M, P)
+        Angle of every frame per demonstration, radians; the world (angle 0) is tried too.
+
+    Returns
+    -------
+    int
+        The smallest n in :data:`YAW_ORDERS` for which ``n (yaw - angle)`` has a circular spread
+        within :data:`YAW_SPREAD_DEG` across demonstrations, for some frame at some time; 1 if
+        none has (the yaw is then learnt as it is).
+    """
+    yaw = np.asarray(yaw, float)
+    angles = np.asarray(frame_angles, float)
+    if yaw.ndim != 2 or angles.ndim != 2 or len(yaw) != len(angles):
+        raise InvalidInput(f"yaw (M, T) and frame_angles (M, P) must agree, got {yaw.shape} and {angles.shape}")
+    refs = np.column_stack([angles, np.zeros(len(angles))])  # (M, P + 1)
+    min_length = np.exp(-np.radians(YAW_SPREAD_DEG) ** 2 / 2)  # mean resultant length of that spread
+    for n in YAW_ORDERS:
+        rel = n * (yaw[:, :, None] - refs[:, None, :])  # (M, T, P + 1)
+        length = np.abs(np.exp(1j * rel).mean(axis=0))
+        if length.max() >= min_length:
+            return n
+    return 1
+
+
+__all__ = ["anchors", "choose_frames", "choose_orientations", "leave_one_out_cost", "yaw_order", "YAW_ORDERS", "YAW_SPREAD_DEG"]
