@@ -1,7 +1,7 @@
 """``genlfd reproduce MODEL (--image IMG | --frame NAME=x,y,angle ...) [-o PATH.csv]``: a path for a new scene.
 
 Finds the model's frames (localised in the image, hidden leads inferred from their group; or given
-by name), regresses the path by TP-GMR and writes ``t,x,y,z,g`` CSV atomically (or prints it).
+by name), regresses the path by TP-GMR and writes ``t,x,y,z,g[,yaw]`` CSV atomically (or prints it).
 """
 
 from __future__ import annotations
@@ -40,7 +40,9 @@ def parse_frame(text: str):
 
 
 def path_csv(path) -> str:
-    lines = ["t,x,y,z,g"] + [",".join(repr(float(v)) for v in row) for row in path]
+    """CSV of a reproduced path: t,x,y,z,g, and yaw (radians) when the model learnt it."""
+    header = "t,x,y,z,g" + (",yaw" if len(path) and len(path[0]) == 6 else "")
+    lines = [header] + [",".join(repr(float(v)) for v in row) for row in path]
     return "\n".join(lines) + "\n"
 
 

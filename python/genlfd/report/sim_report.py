@@ -57,6 +57,11 @@ def draw_frames(bgr: np.ndarray, camera, frames, length: float = 0.05) -> None:
         ex = o + length * np.array([np.cos(f.angle), np.sin(f.angle), 0.0])
         ey = o + length * np.array([-np.sin(f.angle), np.cos(f.angle), 0.0])
         uo, ux, uy = np.round(camera.world_to_pixel(np.array([o, ex, ey]))).astype(int)
+        lead = getattr(f, "lead", None)
+        if lead is not None:  # the keypoint the frame was found at, joined to its anchor
+            ul = np.round(camera.world_to_pixel(np.array([[lead[0], lead[1], f.z]]))[0]).astype(int)
+            cv2.line(bgr, tuple(ul), tuple(uo), (255, 255, 255), 1, cv2.LINE_AA)
+            cv2.circle(bgr, tuple(ul), 3, (255, 255, 255) if getattr(f, "seen", True) else (128, 128, 128), -1)
         if getattr(f, "oriented", True):
             cv2.arrowedLine(bgr, tuple(uo), tuple(ux), (0, 0, 255), 2, cv2.LINE_AA, tipLength=0.25)
             cv2.arrowedLine(bgr, tuple(uo), tuple(uy), (0, 180, 0), 2, cv2.LINE_AA, tipLength=0.25)
@@ -96,8 +101,9 @@ def write_sim_report(folder, camera, demos: Sequence[dict], trials: Sequence, su
         groups = [s.group for s in task_model.frames]
         if all(s.kind == "group" for s in task_model.frames):
             leads = task_model.image.groups.lead_poses(groups)
-            for m in range(min(len(demos), len(leads))):
-                train_frames[m] = located_frames(task_model, FoundFrames(leads[m], np.ones(len(groups), bool)))
+            for m in range(len(leads) if len(leads) == len(demos) else 0):  # one image per demonstration
+                train_frames[m] = located_frames(task_model, FoundFrames(leads[m], np.ones(len(groups), bool)),
+                                                 demos[m].get("observation"))
     folder = Path(folder)
     (folder / "demos").mkdir(parents=True, exist_ok=True)
     (folder / "tests").mkdir(parents=True, exist_ok=True)

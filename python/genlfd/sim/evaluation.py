@@ -94,7 +94,7 @@ def run_trial(scene: Scene, task: Task, decide: Callable, executor: Executor, po
     path = np.asarray(plan.path, float)
     out.path = path
     if task_model is not None and len(plan.found.poses):
-        out.frames = located_frames(task_model, plan.found, z=float(task_model.info.get("frame_z", 0.0)))
+        out.frames = located_frames(task_model, plan.found, obs)
     teacher = ScriptedTeacher(task)
     truth_path = teacher.path(poses)
     yaw = executable_yaw(path, plan.yaw_period)

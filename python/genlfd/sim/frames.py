@@ -46,14 +46,29 @@ class LocatedFrame:
     lead: tuple = (0.0, 0.0)
 
 
-def located_frames(task_model, found, z: float = 0.0) -> list[LocatedFrame]:
-    """The model frames of a plan's found leads (:class:`genlfd.pipeline.FoundFrames`)."""
+def located_frames(task_model, found, observation=None) -> list[LocatedFrame]:
+    """The model frames of a plan's found leads (:class:`genlfd.pipeline.FoundFrames`), each at
+    the height the observation's depth image shows under its lead (the table without one)."""
     out = []
     for spec, pose, seen in zip(task_model.frames, found.poses, found.seen):
         x, y, _ = spec.origin(pose)
-        out.append(LocatedFrame(spec.name, float(x), float(y), float(z), float(pose[2]), bool(spec.oriented),
+        z = _surface_height(observation, pose[0], pose[1]) if observation is not None else 0.0
+        out.append(LocatedFrame(spec.name, float(x), float(y), z, float(pose[2]), bool(spec.oriented),
                                 bool(seen), int(spec.group), (float(pose[0]), float(pose[1]))))
     return out
+
+
+def _surface_height(observation, x: float, y: float, guess: float = 0.05) -> float:
+    """Height of the surface the camera sees at world (x, y): one fixed-point step from a guess
+    (the pixel of (x, y, guess), its depth back to the world), good to a millimetre on flat tops."""
+    cam = observation.camera
+    if observation.depth is None:
+        return 0.0
+    px = cam.world_to_pixel(np.array([[x, y, guess]]))
+    inside = 0 <= px[0, 0] < cam.width and 0 <= px[0, 1] < cam.height
+    if not inside:
+        return 0.0
+    return float(cam.pixel_to_world(px, cam.sample_depth(observation.depth, px))[0, 2])
 
 
 def gripper_yaw(angle: float, symmetry: float = math.pi / 2, home: float = -math.pi / 2) -> float:

@@ -174,7 +174,7 @@ def record_demonstrations(task: Task, folder, n_demos: int, seed: int = 0, *, sc
                 continue
             if writer is not None:
                 add_demonstration(writer, obs, path, poses, scene, task)
-            kept.append({"path": path, "image": obs.rgb, "poses": poses, "scene_index": k})
+            kept.append({"path": path, "image": obs.rgb, "observation": obs, "poses": poses, "scene_index": k})
             if progress:
                 progress(len(kept), n_demos)
         if len(kept) < n_demos:
