@@ -120,8 +120,9 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
     ----------
     folder : path
         A demonstration folder (``genlfd-demos/1`` or ``genlfd-thesis-task/1``).
-    frames : {"known", "image"}, optional
-        Default: ``known`` when the folder carries known frames, else ``image``.
+    frames : {"image", "known"}, optional
+        ``image`` (default): frames found in the demonstration images. ``known``: the known frames a
+        simulator recorded with the folder.
     model : {"tpgmm", "ring"}
     n_components : int
     n_relevant : int or "auto"
@@ -153,7 +154,7 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
     ds = load_demonstrations(folder)
     tr = _training(ds, folder)
     if frames is None:
-        frames = "known" if ds.known_frames is not None else "image"
+        frames = "image"
     if frames not in ("known", "image"):
         raise InvalidInput(f"frames must be 'known' or 'image', got {frames!r}")
     dropped = {}

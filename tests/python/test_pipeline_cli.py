@@ -50,7 +50,8 @@ def test_train_prints_a_summary_and_json(folder, tmp_path, capsys):
     assert main(["train", str(folder), "-o", str(tmp_path / "m.json"), "--json"]) == 0
     out = capsys.readouterr().out.strip().splitlines()
     summary = json.loads(out[-1])
-    assert summary["frames"] == "known"  # the generated folder has known frames: the default
+    assert summary["frames"] == "image"  # the default, although the generated folder has known frames too
+    assert "held-out" in "\n".join(out)  # the choice of frames and orientations is said
     assert summary["training_d_total"] < 0.05 and (tmp_path / "m.json").is_file()
 
 

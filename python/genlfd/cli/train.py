@@ -1,9 +1,9 @@
 """``genlfd train DIR -o MODEL``: learn a task model from a demonstration folder.
 
-Frames ``known``: the folder's known frames (a simulator's recording). Frames ``image``: candidate
-frames in the training images -> redundant-frame groups -> lead frames (+ the hand frame when a
-hand is seen in every image) -> TP-GMM on all leads -> relevant-frame search -> the final model on
-the relevant frames. Writes the task model (docs/task-model-format.md) and prints a summary.
+Frames ``image`` (default): candidate frames in the training images -> redundant-frame groups ->
+lead frames (+ the hand frame when a hand is seen in every image) -> the relevant frames and
+their orientations, judged on held-out demonstrations -> the final model on the relevant frames.
+Frames ``known``: the folder's known frames (a simulator's recording). Writes the task model (docs/task-model-format.md) and prints a summary.
 """
 
 from __future__ import annotations
@@ -15,14 +15,17 @@ from genlfd.cli._output import emit_json, format_table
 
 
 def register(subparsers) -> None:
+    from genlfd.pipeline import DEFAULT_COMPONENTS
+
     p = subparsers.add_parser("train", help="train a task model on a demonstration folder",
                               description=__doc__.split("\n\n")[0])
     p.add_argument("folder", type=Path, help="demonstration folder (task.json + images + paths)")
     p.add_argument("-o", "--output", type=Path, required=True, help="task model file to write (e.g. model.json)")
-    p.add_argument("--frames", choices=("known", "image"), default=None,
-                   help="where frames come from (default: known when the folder has known frames, else image)")
+    p.add_argument("--frames", choices=("image", "known"), default="image",
+                   help="where frames come from: the demonstration images (default), or the known frames a "
+                   "simulator recorded (for comparison)")
     p.add_argument("--model", choices=("tpgmm", "ring"), default="tpgmm", help="TP-GMM or ring TP-GMM (default: %(default)s)")
-    p.add_argument("--components", type=int, default=4, help="Gaussian components K (default: %(default)s)")
+    p.add_argument("--components", type=int, default=DEFAULT_COMPONENTS, help="Gaussian components K (default: %(default)s)")
     p.add_argument("--n-relevant", default="2", help="relevant frames among the leads: an integer or 'auto' (default: 2)")
     p.add_argument("--seed", type=int, default=0, help="seed of EM and the relevant-frame search (default: 0)")
     p.add_argument("--detector", choices=("sift", "orb", "akaze"), default="sift")
@@ -59,14 +62,32 @@ def print_summary(s: dict) -> None:
         print(f"candidate frames {s['candidate_frames']} (matches per image {s['matches_per_image']}), "
               f"groups {s['groups']}, leads {len(s['leads'])}: {', '.join(s['leads'])}"
               + (" (incl. the hand)" if s["hand"] else "") + (", keypoints placed at their depth" if s["depth"] else ""))
-    if "relevant" in s:
-        rows = [[r["frame"], r["object"] or "-", f"{r['policy']:.3f}", f"{r['cost_alone'] * 1000:.1f}"] for r in s["relevant"]]
-        print(f"relevant frames (RL search): training cost {s['relevant_cost'] * 1000:.1f} mm with them, "
-              f"{s['all_frames_cost'] * 1000:.1f} mm with all {len(s.get('leads', s.get('known_frames', [])))} frames")
-        print(format_table(["frame", "on object", "probRelev", "cost alone mm"], rows))
+    if "relevant_search" in s:
+        rows = [[r["frame"], f"{r['policy']:.3f}", f"{r['cost_alone'] * 1000:.1f}"] for r in s["relevant_search"]]
+        print(f"relevant-frame search ({s['relevance_method']}, on the training demonstrations): cost "
+              f"{s['relevant_cost'] * 1000:.1f} mm with its choice, {s['all_frames_cost'] * 1000:.1f} mm with all "
+              f"{len(s.get('leads', s.get('known_frames', [])))} frames")
+        print(format_table(["frame", "score", "cost alone mm"], rows))
         if "n_relevant_costs" in s:
             print("best cost per number of relevant frames (mm): "
                   + ", ".join(f"{k + 1}: {c * 1000:.1f}" for k, c in enumerate(s["n_relevant_costs"])))
+    if "frame_choice" in s:
+        print("relevant frames and orientations, judged on held-out demonstrations (leave-one-out, best first):")
+        rows = sorted(s["frame_choice"], key=lambda r: r["loo_cost_m"])
+        print(format_table(["frames", "orientation-less", "held-out error mm"],
+                           [[", ".join(r["frames"]), ", ".join(r["orientation_less"]) or "-",
+                             f"{r['loo_cost_m'] * 1000:.1f}"] for r in rows]))
+    elif "orientation_choice" in s and s["orientation_choice"]:
+        print("orientations, judged on held-out demonstrations: " + "; ".join(
+            f"{', '.join(r['orientation_less']) or 'none'} orientation-less {r['loo_cost_m'] * 1000:.1f} mm"
+            for r in sorted(s["orientation_choice"], key=lambda r: r["loo_cost_m"])))
+    if "orientation_less" in s:
+        print("chosen: " + ", ".join(
+            f"{n} " + (f"orientation-less, anchored at ({s['anchors_m'][n][0] * 1000:.1f}, "
+                       f"{s['anchors_m'][n][1] * 1000:.1f}) mm in its lead frame" if olf else "oriented")
+            for n, olf in s["orientation_less"].items()))
+    if s.get("yaw_order"):
+        print(f"gripper yaw learnt, the same every {360 // s['yaw_order']} degrees (yaw order {s['yaw_order']})")
     if "olf_flags" in s:
         print("frames: " + ", ".join(f"{k} {'OLF' if v else 'OF'}" for k, v in s["olf_flags"].items()))
     print(f"training d_total {s['training_d_total'] * 1000:.2f} mm (mean over the training demonstrations, x-y)")
