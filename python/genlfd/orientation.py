@@ -169,20 +169,20 @@ def yaw_order(yaw: np.ndarray, frame_angles: np.ndarray) -> int:
     Returns
     -------
     int
-        The smallest n in :data:`YAW_ORDERS` for which ``n (yaw - angle)`` has a circular spread
-        within :data:`YAW_SPREAD_DEG` across demonstrations, for some frame at some time; 1 if
-        none has (the yaw is then learnt as it is).
+        The smallest n in :data:`YAW_ORDERS` for which ``yaw - angle``, taken modulo 2 pi / n,
+        has a circular spread within :data:`YAW_SPREAD_DEG` across demonstrations, for some frame
+        at some time; 1 if none has (the yaw is then learnt as it is).
     """
     yaw = np.asarray(yaw, float)
     angles = np.asarray(frame_angles, float)
     if yaw.ndim != 2 or angles.ndim != 2 or len(yaw) != len(angles):
         raise InvalidInput(f"yaw (M, T) and frame_angles (M, P) must agree, got {yaw.shape} and {angles.shape}")
     refs = np.column_stack([angles, np.zeros(len(angles))])  # (M, P + 1)
-    min_length = np.exp(-np.radians(YAW_SPREAD_DEG) ** 2 / 2)  # mean resultant length of that spread
     for n in YAW_ORDERS:
         rel = n * (yaw[:, :, None] - refs[:, None, :])  # (M, T, P + 1)
         length = np.abs(np.exp(1j * rel).mean(axis=0))
-        if length.max() >= min_length:
+        # The spread is judged on the yaw itself: n (yaw - angle) spreads n times as much.
+        if length.max() >= np.exp(-(n * np.radians(YAW_SPREAD_DEG)) ** 2 / 2):
             return n
     return 1
 
