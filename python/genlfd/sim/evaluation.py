@@ -205,7 +205,9 @@ def summarise(outcomes: list) -> dict:
     if tracking:
         metrics["tracking_error_max"] = float(np.max(tracking))
     result = {"n_trials": len(outcomes), "success_rate": sum(o.success for o in outcomes) / len(outcomes),
-              "failures": failures, "metrics": metrics, "trials": outcomes}
+              "failures": failures, "metrics": metrics, "trials": outcomes,
+              "failed": [{"scene": o.scene_index, "failure": o.failure, "detail": o.detail}
+                         for o in outcomes if not o.success]}
     rows = [r for o in outcomes for r in o.localisation]
     grasp = [m["grasp_yaw_error"] for m in with_metrics]
     if rows or grasp:

@@ -69,6 +69,7 @@ def figures(result: dict, summary: dict, truth) -> dict:
         if name in result:
             out[f"{name}_success_rate"] = result[name]["success_rate"]
             out[f"{name}_failures"] = result[name]["failures"]
+    out["oracle_failed"] = result.get("oracle", {}).get("failed", [])
     out["learnt"] = learnt(summary, truth)
     return out
 
