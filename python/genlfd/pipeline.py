@@ -145,7 +145,6 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
     """
     from genlfd import metrics
     from genlfd.demos import load_demonstrations
-    from genlfd.relevance import RelevantFrameSearch
 
     if model not in ("tpgmm", "ring"):
         raise InvalidInput(f"model must be 'tpgmm' or 'ring', got {model!r}")
@@ -252,7 +251,7 @@ def _in_sample_search(demos, specs, k, n_components: int, seed: int, summary: di
     its choice, widened by the two next-best frames when the leave-one-out choice follows
     (:func:`genlfd.orientation.choose_frames` then decides among them)."""
     import genlfd
-    from genlfd.relevance import SubsetReproducer
+    from genlfd.relevance import RelevantFrameSearch, SubsetReproducer
 
     full = genlfd.TPGMM(n_components=n_components, random_state=seed).fit(
         demos, genlfd.DataLayout.planar(extra=("z", "g")))

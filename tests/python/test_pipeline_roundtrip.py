@@ -149,3 +149,13 @@ def test_regress_is_tp_gmr_of_the_core(known_model, scenes):
     path = regress(tm, frames)
     np.testing.assert_allclose(path[:, 1:4], np.asarray(means)[:, :3])
     np.testing.assert_allclose(path[:, 0], tm.model.time_grid_)
+
+
+def test_many_leads_are_shortlisted_then_judged_held_out(tmp_path):
+    """With more leads than pairs one can judge leave-one-out (C(P, 2) > 15), the in-sample search
+    shortlists, the held-out judgement decides among the shortlist, and the path's objects win."""
+    many = make_scenes(n_images=6, n_objects=7, seed=3, object_size=(70, 100))
+    tm, summary = train(write_scene_demos(tmp_path / "many", many), frames="image", seed=0)
+    assert len(summary["leads"]) >= 7 and summary["relevance_method"] in ("exhaustive", "rl")
+    assert len(summary["frame_choice"]) == 6  # C(4, 2) subsets of the shortlist
+    assert sorted(_object_of(tm, many, p)[0] for p in range(len(tm.frames))) == ["object0", "object1"]
