@@ -60,6 +60,7 @@ void bind_frame_groups(py::module_& root) {
       py::arg("max_angle_std_deg") = 3.0, py::arg("eps_start") = 0.05, py::arg("eps_step") = 0.01,
       py::arg("eps_max") = 0.20, py::arg("max_leads") = 25);
   m.def("relative_poses", &relative_poses, py::arg("poses"), py::arg("lead"), py::arg("member"));
+  m.def("fitted_lead_poses", &fitted_lead_poses, py::arg("groups"), py::arg("poses"), py::arg("group"));
 
   py::class_<Localisation>(m, "Localisation")
       .def_readonly("groups", &Localisation::groups)

@@ -134,6 +134,41 @@ TEST_CASE("tolerance rule: two rigid bodies and a loose frame make three groups 
   CHECK(g.offset_spread_m[1].maxCoeff() < 0.001);
 }
 
+TEST_CASE("fitted lead poses follow the body, not the lead keypoint's own noisy angle") {
+  // One body with 5 frames; keypoint angles carry 3 degrees of noise, positions 0.1 mm.
+  std::vector<std::vector<Eigen::Vector3d>> bodies(1);
+  std::mt19937 gen(3);
+  std::uniform_real_distribution<double> u(-0.2, 0.2), ang(-kPi, kPi);
+  for (int m = 0; m < 6; ++m) bodies[0].emplace_back(u(gen), u(gen), ang(gen));
+  const std::vector<std::pair<int, Eigen::Vector3d>> frames = {
+      {0, {0.00, 0.00, 0.3}}, {0, {0.02, 0.01, 0.5}}, {0, {-0.02, 0.015, -1.0}}, {0, {0.01, -0.02, 2.0}},
+      {0, {-0.015, -0.01, 1.0}}};
+  const double noise_rad = 3.0 * kPi / 180.0;
+  const PlanarPoses p = rigid_poses(bodies, frames, 0.0001, noise_rad, 5);
+  Eigen::VectorXd response = Eigen::VectorXd::LinSpaced(5, 0.9, 0.1);  // frame 0 leads
+  const FrameGroups g = group_frames(p, response, GroupOptions{GroupRule::Tolerance, 0.002, 10.0});
+  REQUIRE(g.n_groups() == 1);
+  REQUIRE(g.leads[0] == 0);
+  const Eigen::MatrixX3d fit = fitted_lead_poses(g, p, 0);
+  // The lead's angle relative to the body is constant up to the fit's error (a few 0.1 degree),
+  // where the keypoint's own angle scatters by its 3 degree noise.
+  double fit_spread = 0, kp_spread = 0;
+  std::vector<double> rel_fit, rel_kp;
+  for (int m = 0; m < 6; ++m) {
+    rel_fit.push_back(wrap_angle(fit(m, 2) - bodies[0][m].z()));
+    rel_kp.push_back(wrap_angle(p.theta(m, 0) - bodies[0][m].z()));
+    const Eigen::Vector2d lead = Eigen::Vector2d(bodies[0][m].x(), bodies[0][m].y());
+    CHECK((Eigen::Vector2d(fit(m, 0), fit(m, 1)) - lead).norm() < 0.0005);
+  }
+  for (int m = 1; m < 6; ++m) {
+    fit_spread = std::max(fit_spread, std::abs(wrap_angle(rel_fit[m] - rel_fit[0])));
+    kp_spread = std::max(kp_spread, std::abs(wrap_angle(rel_kp[m] - rel_kp[0])));
+  }
+  CHECK(fit_spread < 0.5 * kPi / 180.0);
+  CHECK(kp_spread > 2.0 * fit_spread);
+  CHECK_THROWS_AS(fitted_lead_poses(g, p, 1), genlfd::InvalidInput);
+}
+
 TEST_CASE("relative angle across the +-pi seam groups under both rules") {
   // Two frames on one body whose relative angle is ~pi: without wrapping it jumps by 2 pi.
   std::vector<std::vector<Eigen::Vector3d>> bodies(1);

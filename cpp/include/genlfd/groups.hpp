@@ -72,4 +72,18 @@ Eigen::MatrixX3d relative_poses(const PlanarPoses& poses, int lead, int member);
 /// Angle wrapped to (-pi, pi].
 double wrap_angle(double a);
 
+/// Least-squares rigid motion taking points @p from to points @p to (2-D, Kabsch), using the
+/// indices @p use (at least 2 for a rotation). @return (x, y, theta): to ~ R(theta) from + (x, y).
+Eigen::Vector3d fit_rigid(const std::vector<Eigen::Vector2d>& from, const std::vector<Eigen::Vector2d>& to,
+                          const std::vector<int>& use);
+
+/// The lead pose of group @p group in every demonstration as the group defines it: the rigid fit
+/// of its members' mean offsets (FrameGroups::offsets, lead frame) to their poses there, (M, 3).
+/// One keypoint's own angle is a few degrees noisy (measured on the simulated cube: +-3.5 degrees
+/// against the object's yaw); the fit over all members is not (+-0.2), and it is what the
+/// localiser finds in a new image, so training and reproduction see the same frame. A group of
+/// one member keeps that member's pose.
+/// @throws InvalidInput if @p group is out of range or the poses do not hold its members
+Eigen::MatrixX3d fitted_lead_poses(const FrameGroups& groups, const PlanarPoses& poses, int group);
+
 }  // namespace genlfd::vision

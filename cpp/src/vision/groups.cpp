@@ -2,6 +2,8 @@
 
 #include "genlfd/errors.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -92,6 +94,53 @@ std::vector<std::vector<int>> components(int n, const PairStats& s, const std::v
 double wrap_angle(double a) {
   a = std::remainder(a, 2.0 * kPi);  // in [-pi, pi]
   return a <= -kPi ? a + 2.0 * kPi : a;
+}
+
+Eigen::Vector3d fit_rigid(const std::vector<Eigen::Vector2d>& from, const std::vector<Eigen::Vector2d>& to,
+                          const std::vector<int>& use) {
+  Eigen::Vector2d cf = Eigen::Vector2d::Zero(), ct = Eigen::Vector2d::Zero();
+  for (int i : use) {
+    cf += from[i];
+    ct += to[i];
+  }
+  cf /= double(use.size());
+  ct /= double(use.size());
+  double sdot = 0, scross = 0;
+  for (int i : use) {
+    const Eigen::Vector2d a = from[i] - cf, b = to[i] - ct;
+    sdot += a.dot(b);
+    scross += a.x() * b.y() - a.y() * b.x();
+  }
+  const double theta = std::atan2(scross, sdot);
+  const Eigen::Vector2d t = ct - Eigen::Rotation2Dd(theta) * cf;
+  return {t.x(), t.y(), theta};
+}
+
+Eigen::MatrixX3d fitted_lead_poses(const FrameGroups& groups, const PlanarPoses& poses, int group) {
+  if (group < 0 || group >= groups.n_groups())
+    throw InvalidInput("fitted_lead_poses: group " + std::to_string(group) + " out of range (" +
+                       std::to_string(groups.n_groups()) + " groups)");
+  const std::vector<int>& mem = groups.members[group];
+  for (int f : mem)
+    if (f < 0 || f >= poses.n_frames())
+      throw InvalidInput("fitted_lead_poses: the poses hold " + std::to_string(poses.n_frames()) +
+                         " frames, group " + std::to_string(group) + " has frame " + std::to_string(f));
+  const int M = poses.n_images(), k = static_cast<int>(mem.size());
+  Eigen::MatrixX3d out(M, 3);
+  std::vector<Eigen::Vector2d> from(k), to(k);
+  std::vector<int> all(k);
+  std::iota(all.begin(), all.end(), 0);
+  for (int i = 0; i < k; ++i) from[i] << groups.offsets[group](i, 0), groups.offsets[group](i, 1);
+  for (int m = 0; m < M; ++m) {
+    if (k == 1) {
+      out.row(m) << poses.x(m, mem[0]), poses.y(m, mem[0]), poses.theta(m, mem[0]);
+      continue;
+    }
+    for (int i = 0; i < k; ++i) to[i] << poses.x(m, mem[i]), poses.y(m, mem[i]);
+    const Eigen::Vector3d f = fit_rigid(from, to, all);
+    out.row(m) << f.x(), f.y(), wrap_angle(f.z());
+  }
+  return out;
 }
 
 Eigen::MatrixX3d relative_poses(const PlanarPoses& p, int lead, int member) {

@@ -23,25 +23,11 @@ struct Fit {
 
 // Least-squares rotation and translation taking the offsets o (lead frame) to the scene points q.
 Fit kabsch(const std::vector<Eigen::Vector2d>& o, const std::vector<Eigen::Vector2d>& q, const std::vector<int>& use) {
-  Eigen::Vector2d co = Eigen::Vector2d::Zero(), cq = Eigen::Vector2d::Zero();
-  for (int i : use) {
-    co += o[i];
-    cq += q[i];
-  }
-  co /= double(use.size());
-  cq /= double(use.size());
-  double sdot = 0, scross = 0;
-  for (int i : use) {
-    const Eigen::Vector2d a = o[i] - co, b = q[i] - cq;
-    sdot += a.dot(b);
-    scross += a.x() * b.y() - a.y() * b.x();
-  }
+  const Eigen::Vector3d r = fit_rigid(o, q, use);
   Fit f;
-  f.theta = std::atan2(scross, sdot);
-  const Eigen::Rotation2Dd R(f.theta);
-  const Eigen::Vector2d t = cq - R * co;
-  f.x = t.x();
-  f.y = t.y();
+  f.x = r.x();
+  f.y = r.y();
+  f.theta = r.z();
   return f;
 }
 

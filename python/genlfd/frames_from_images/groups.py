@@ -69,10 +69,16 @@ class FrameGroups:
         return ids
 
     def lead_poses(self, groups: Optional[Iterable[int]] = None) -> np.ndarray:
-        """World poses of the leads, (M, G, 3): x, y (metres), yaw (radians)."""
-        lead = self.leads[self._groups(groups)]
-        f = self.frames
-        return np.concatenate([f.positions[:, lead], f.angles[:, lead, None]], axis=-1)
+        """World poses of the leads, (M, G, 3): x, y (metres), yaw (radians), each the rigid fit of
+        its group's members in that image (``fitted_lead_poses`` in ``genlfd/groups.hpp``: the
+        frame the localiser finds in a new image, without one keypoint's angle noise)."""
+        from genlfd._genlfd import vision as _vision
+
+        ids = self._groups(groups)
+        poses = self.frames.planar_poses()
+        if not len(ids):
+            return np.zeros((self.frames.positions.shape[0], 0, 3))
+        return np.stack([np.asarray(_vision.fitted_lead_poses(self._cpp, poses, int(g))) for g in ids], axis=1)
 
     def express(self, points: Any, group: int) -> np.ndarray:
         """Points of each demonstration in the lead frame of ``group``.
