@@ -126,7 +126,7 @@ void bind_rings(py::module_& m) {
   }, py::arg("centre"), py::arg("radius"), py::arg("target"), py::arg("hint"));
   g.def("ring_normaliser", &ring_normaliser, py::arg("mu"), py::arg("sigma"));
 
-  m.def("orientation_free_anchor", [](py::handle paths, py::handle poses, double floor) {
+  m.def("orientation_free_anchor", [](py::handle paths, py::handle poses, double floor, double turn) {
     CArray p = as_array(paths, "paths"), q = as_array(poses, "poses");
     check_shape(p, "paths", {-1, -1, 2}, "(M, T, 2) x-y per demonstration");
     check_shape(q, "poses", {p.shape(0), 3}, "(M, 3) rows (x, y, angle)");
@@ -137,9 +137,9 @@ void bind_rings(py::module_& m) {
       for (py::ssize_t t = 0; t < p.shape(1); ++t) xy[m].row(t) << p.at(m, t, 0), p.at(m, t, 1);
       pose[m] << q.at(m, 0), q.at(m, 1), q.at(m, 2);
     }
-    const Eigen::Vector2d c = orientation_free_anchor(xy, pose, floor);
+    const Eigen::Vector2d c = orientation_free_anchor(xy, pose, floor, turn);
     return py::make_tuple(c.x(), c.y());
-  }, py::arg("paths"), py::arg("poses"), py::arg("floor") = 1e-6);
+  }, py::arg("paths"), py::arg("poses"), py::arg("floor") = 1e-6, py::arg("turn") = 0.0872664626);
 
   m.def("identify_olf", [](const TPGMM& model, py::handle responsibilities, const std::vector<int>& demo_lengths,
                            double eigen_ratio, double angle, double coverage) {

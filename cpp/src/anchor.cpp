@@ -16,13 +16,15 @@ Eigen::Matrix2d rotation(double a) {
 }  // namespace
 
 Eigen::Vector2d orientation_free_anchor(const std::vector<Eigen::MatrixXd>& paths,
-                                        const std::vector<Eigen::Vector3d>& poses, double floor) {
+                                        const std::vector<Eigen::Vector3d>& poses, double floor, double turn) {
   const int M = static_cast<int>(paths.size());
   if (M < 2) throw InvalidInput("anchor: needs at least 2 demonstrations, got " + std::to_string(M));
   if (static_cast<int>(poses.size()) != M)
     throw InvalidInput("anchor: " + std::to_string(M) + " paths but " + std::to_string(poses.size()) + " poses");
   if (!(floor > 0.0) || !std::isfinite(floor))
     throw InvalidInput("anchor: floor must be a positive variance in m^2, got " + std::to_string(floor));
+  if (!(turn > 0.0) || !std::isfinite(turn))
+    throw InvalidInput("anchor: turn must be a positive angle in radians, got " + std::to_string(turn));
   const Eigen::Index T = paths[0].rows();
   for (int m = 0; m < M; ++m) {
     if (paths[m].rows() != T || paths[m].cols() != 2 || T < 1)
@@ -38,11 +40,10 @@ Eigen::Vector2d orientation_free_anchor(const std::vector<Eigen::MatrixXd>& path
     R[m] = rotation(poses[m](2));
     R_mean += R[m] / M;
   }
-  // Every R_m - R_mean is a scaled rotation, so the normal matrix is h I: one number says
-  // whether the turns tell c apart from the origin at all.
+  // Every R_m - R_mean is a scaled rotation, so the normal matrix is (h + M turn^2) W I: one
+  // number says how much the turns tell c apart from the origin (h ~ sum of squared turns).
   double h_per_weight = 0.0;
   for (int m = 0; m < M; ++m) h_per_weight += (R[m] - R_mean).squaredNorm() / 2.0;
-  if (h_per_weight < M * 1e-6) return Eigen::Vector2d::Zero();  // rms angle spread below ~0.06 degree
 
   double weights = 0.0;
   Eigen::Vector2d g = Eigen::Vector2d::Zero();
@@ -58,7 +59,7 @@ Eigen::Vector2d orientation_free_anchor(const std::vector<Eigen::MatrixXd>& path
     for (int m = 0; m < M; ++m) g += w * (R[m] - R_mean).transpose() * (a.col(m) - a_mean);
     weights += w;
   }
-  return g / (weights * h_per_weight);
+  return g / (weights * (h_per_weight + M * turn * turn));
 }
 
 }  // namespace genlfd

@@ -31,13 +31,14 @@ from genlfd import metrics
 from genlfd.orientation import choose_orientations
 
 
-def orientation_free_anchor(paths_xy, lead_poses):
+def orientation_free_anchor(paths_xy, lead_poses, *, floor: float = 1e-6, turn: float = 0.0872664626):
     """The anchor (cx, cy) metres of an orientation-less frame in its lead's local coordinates,
-    from paths (M, T, 2) and lead poses (M, 3) (see cpp/include/genlfd/anchor.hpp)."""
+    from paths (M, T, 2) and lead poses (M, 3); ``floor`` (m^2) and ``turn`` (rad, the rms turn
+    below which the demonstrations say little about the anchor) as in cpp/include/genlfd/anchor.hpp."""
     import numpy as _np
 
     return _genlfd.orientation_free_anchor(_np.ascontiguousarray(paths_xy, float),
-                                           _np.ascontiguousarray(lead_poses, float))
+                                           _np.ascontiguousarray(lead_poses, float), float(floor), float(turn))
 
 # Cameras and demonstration folders (I/O).
 from genlfd.camera import Camera

@@ -44,17 +44,26 @@ def _scenes(n=6, seed=0, grasp_local=(0.02, -0.015), approach_oriented=False):
 SPECS = [FrameSpec("object", "group", group=0), FrameSpec("box", "group", group=1)]
 
 
+def _shrink(angles, turn=np.radians(5)):
+    """The prior's factor h / (h + M turn^2), h = M (1 - |mean exp(i angle)|^2) (anchor.hpp)."""
+    M = len(angles)
+    h = M * (1 - abs(np.mean(np.exp(1j * np.asarray(angles)))) ** 2)
+    return h / (h + M * turn ** 2)
+
+
 def test_anchor_recovers_the_grasp_point_in_the_keypoint_frame():
     paths, poses = _scenes()
+    exact = genlfd.orientation_free_anchor(paths[:, :, 1:3], poses[:, 0], turn=1e-9)
+    np.testing.assert_allclose(exact, (0.02, -0.015), atol=1e-5)
     anchor = genlfd.orientation_free_anchor(paths[:, :, 1:3], poses[:, 0])
-    np.testing.assert_allclose(anchor, (0.02, -0.015), atol=1e-4)
+    np.testing.assert_allclose(anchor, np.asarray(exact) * _shrink(poses[:, 0, 2]), atol=1e-12)
 
 
 def test_an_object_grasped_from_any_side_is_orientation_less_at_its_grasp_point():
     paths, poses = _scenes()
     specs, table = choose_orientations(paths, poses, SPECS, n_components=6, seed=0)
     assert not specs[0].oriented and not specs[1].oriented, table
-    np.testing.assert_allclose(specs[0].anchor, (0.02, -0.015), atol=1e-4)
+    np.testing.assert_allclose(specs[0].anchor, np.array((0.02, -0.015)) * _shrink(poses[:, 0, 2]), atol=1e-5)
     assert len(table) == 4  # every combination was judged
     # The chosen combination is the lowest leave-one-out cost.
     assert min(r["loo_cost_m"] for r in table) == next(r["loo_cost_m"] for r in table

@@ -139,7 +139,7 @@ def test_scene_renders_the_placed_distractors_and_parks_the_others(scene):
 
 
 def test_a_scripted_demonstration_beside_a_distractor_on_its_path_succeeds_without_touching_it(scene):
-    from genlfd.sim import Executor, ScriptedTeacher, gripper_yaw
+    from genlfd.sim import Executor, ScriptedTeacher
 
     tried = 0
     for k in range(40):
@@ -154,7 +154,7 @@ def test_a_scripted_demonstration_beside_a_distractor_on_its_path_succeeds_witho
         scene.place({**poses, **found})
         scene.step(5)
         path = ScriptedTeacher(TASK).path(poses)
-        result = Executor(scene).execute(path, yaw=gripper_yaw(poses["cube"].yaw))
+        result = Executor(scene).execute(path[:, :5], yaw=path[:, 5])  # the teacher's path carries its yaw
         assert TASK.success(scene) and not result.collided, (k, result.collisions)
         for name in found:
             assert not scene.client.getContactPoints(scene.robot, scene.distractors[name])
