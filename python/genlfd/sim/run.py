@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from genlfd.errors import InvalidInput
+from genlfd.pipeline import DEFAULT_COMPONENTS  # one default for every command
 from genlfd.sim.evaluation import FAILURES, evaluate
 from genlfd.sim.progress import ProgressBar
 from genlfd.sim.scene import Scene
@@ -19,7 +20,6 @@ from genlfd.sim.tasks import get_task
 from genlfd.sim.teacher import record_demonstrations
 
 N_DEMOS = 5
-from genlfd.pipeline import DEFAULT_COMPONENTS  # noqa: E402  (one default for every command)
 FRAME_SOURCES = ("image", "known")
 
 
