@@ -239,13 +239,25 @@ PART_LOOKS = {
     "distractor3": (6, (180, 110, 130)),
     "card": (7, (215, 210, 200)),
 }
-# Shapes drawn on each 256 px texture, by variant. More shapes per texture give more keypoints on
-# the small faces (measured by ``genlfd experiment sim-camera``; a larger texture does not help).
-# The table stays almost plain in every variant: only the objects should carry keypoints.
+# How each kind of part is drawn (``texture_image`` keyword arguments; 256 px, the table almost
+# plain in every variant so that only objects carry keypoints), by variant. "sparse" and "dense"
+# are the earlier mixed shapes (dense: more of them, the note's best); the blob variants draw
+# filled shapes only, sized so that they stay a few pixels across on the cube's 5 cm face. The
+# choice between them is measured by ``genlfd experiment sim-camera``.
+_BLOB = {"style": "blobs", "noise": 0.0}
 TEXTURE_VARIANTS = {
-    "sparse": {"cube": 14, "box": 30, "distractor": 14, "card": 14},
-    "dense": {"cube": 40, "box": 90, "distractor": 40, "card": 40},
-    "denser": {"cube": 80, "box": 180, "distractor": 80, "card": 80},
+    "sparse": {"cube": {"n_shapes": 14}, "box": {"n_shapes": 30}, "distractor": {"n_shapes": 14},
+               "card": {"n_shapes": 14}},
+    "dense": {"cube": {"n_shapes": 40}, "box": {"n_shapes": 90}, "distractor": {"n_shapes": 40},
+              "card": {"n_shapes": 40}},
+    "blobs": {"cube": {**_BLOB, "n_shapes": 40, "shape_size": (1 / 10, 1 / 5)},
+              "box": {**_BLOB, "n_shapes": 200, "shape_size": (1 / 20, 1 / 8)},
+              "distractor": {**_BLOB, "n_shapes": 40, "shape_size": (1 / 10, 1 / 4)},
+              "card": {**_BLOB, "n_shapes": 40, "shape_size": (1 / 10, 1 / 4)}},
+    "fine-blobs": {"cube": {**_BLOB, "n_shapes": 40, "shape_size": (1 / 12, 1 / 6)},
+                   "box": {**_BLOB, "n_shapes": 300, "shape_size": (1 / 24, 1 / 10)},
+                   "distractor": {**_BLOB, "n_shapes": 40, "shape_size": (1 / 10, 1 / 4)},
+                   "card": {**_BLOB, "n_shapes": 40, "shape_size": (1 / 10, 1 / 4)}},
 }
 
 
@@ -265,4 +277,4 @@ def part_texture(part: str, seed: int, variant: str) -> Path:
     if part == "table":
         return texture_file(part, seed + offset, base=base, n_shapes=0, noise=2.0)
     kind = "distractor" if part.startswith("distractor") else part
-    return texture_file(part, seed + offset, base=base, n_shapes=TEXTURE_VARIANTS[variant][kind])
+    return texture_file(part, seed + offset, base=base, **TEXTURE_VARIANTS[variant][kind])

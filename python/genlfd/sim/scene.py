@@ -41,10 +41,12 @@ CAMERA_UP = (1.0, 0.0, 0.0)
 CAMERA_FOV_DEG = 45.0
 CAMERA_NEAR = 0.1
 CAMERA_FAR = 2.0
-# Image size and texture variant chosen by ``genlfd experiment sim-camera`` (see docs/simulator.md):
-# the cheapest setting at which every task object keeps enough matched keypoint frames.
+# Image size and texture variant chosen by ``genlfd experiment sim-camera`` (docs/simulator.md):
+# the cheapest setting at which every task object keeps its matched keypoint frames with margin.
+# Over 3 training seeds x 50 test scenes: >= 13 frames found per object, >= 4 with a third of its
+# top face covered (goal 3 and 2); 800x600 kept only 2 covered, no 640x480 texture met the goal.
 DEFAULT_IMAGE_SIZE = (960, 720)
-DEFAULT_TEXTURES = "dense"
+DEFAULT_TEXTURES = "fine-blobs"
 # The occluding card of :meth:`Scene.cover`: this far above the covered face, this thick (metres).
 CARD_GAP = 0.0025
 CARD_THICKNESS = 0.0005
