@@ -121,8 +121,7 @@ def test_demo_run_writes_the_report(tmp_path):
 def test_a_third_covered_object_is_still_located_through_its_group(scene, trained):
     """Thesis section 5.2: cover a third of each relevant object's top face from four sides; the
     found lead stays within 3 mm of its true pose (through the group where the lead is hidden).
-    Measured over 48 covered scenes: 47 located; the cube's 6-member group can lose every member
-    when the card lies over its keypoints' side, hence one miss of 8 allowed here."""
+    Measured over 48 covered scenes (6 scenes x 4 sides x 2 objects): 48 located."""
     _, task_model, _, truth, _ = trained
     policy = CameraPolicy(task_model)
     located, inferred = 0, 0
@@ -139,4 +138,4 @@ def test_a_third_covered_object_is_still_located_through_its_group(scene, traine
             assert len(rows) == 2 and all(r["position_m"] < 0.003 for r in rows), (obj, side, rows)
             located += 1
             inferred += int((~plan.found.seen).sum())
-    assert located >= 7 and inferred >= 1  # some lead was hidden and found through its group
+    assert located == 8 and inferred >= 1  # some lead was hidden and found through its group
