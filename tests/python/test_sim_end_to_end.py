@@ -139,3 +139,12 @@ def test_a_third_covered_object_is_still_located_through_its_group(scene, traine
             located += 1
             inferred += int((~plan.found.seen).sum())
     assert located == 8 and inferred >= 1  # some lead was hidden and found through its group
+
+
+def test_known_frames_are_read_from_the_scene_being_planned(scene, trained, tmp_path):
+    """--frames known: the model is handed each test scene's own true poses (not the last scene's)."""
+    folder = trained[0]
+    task_model, _, truth, contenders = train(folder, TASK, "known", seed=1)
+    result = evaluate(TASK, contenders, trials=2, seed=3, scene=scene, truth=truth, task_model=task_model)
+    loc = result["model"]["localisation"]
+    assert loc["median_m"] < 1e-6 and result["model"]["success_rate"] == 1.0

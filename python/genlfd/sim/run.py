@@ -52,9 +52,11 @@ def train(folder, task, frames: str = "image", n_components: int = DEFAULT_COMPO
     else:
         names = task_model.frame_names
 
-        def known(scene):
-            poses = [(*scene.object_pose(n)[0][:2], scene.object_pose(n)[1]) for n in names]
-            return lambda obs: leads.plan(poses)
+        def known(scene):  # read when planning, after the scene is placed
+            def plan(obs):
+                return leads.plan([(*scene.object_pose(n)[0][:2], scene.object_pose(n)[1]) for n in names])
+
+            return plan
 
         contenders["model"] = known
     contenders["fixed_path"] = lambda scene: (lambda obs: baseline.plan())
