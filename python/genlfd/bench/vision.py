@@ -123,7 +123,7 @@ def _sim_model(seed: int = 0):
     task = get_task("pick-and-place")
     with tempfile.TemporaryDirectory(prefix="genlfd-bench-sim-") as tmp, Scene() as scene:
         record_demonstrations(task, Path(tmp) / "demos", 5, seed, scene=scene)
-        task_model, _ = train(Path(tmp) / "demos", frames="image", min_group_size=1, seed=seed)
+        task_model, _ = train(Path(tmp) / "demos", seed=seed)  # what genlfd train would learn
         for j in range(10):  # scene j of the evaluation's draw (genlfd.sim.evaluation)
             scene.place(task.sample(np.random.default_rng([seed, 1_000_000 + j])))
             scene.step(5)
