@@ -155,3 +155,16 @@ def test_validate_on_thesis_handover_beats_the_thesis(tmp_path):
     assert summary["hand"] and "hand" in tm.frame_names  # the hand is a relevant frame of a handover
     result = validate(task, tm)
     assert result["mean"]["d_total"] < 0.0236
+
+
+@pytest.mark.parametrize("command", [["evaluate", "--trials", "1"], ["teach", "-o", "never-written"],
+                                     ["train", "never-read", "-o", "never-written.json"], ["demo"]])
+@pytest.mark.parametrize("bad", ["-1", str(2**70), "seven"])
+def test_a_bad_seed_is_refused_by_name_before_any_work(command, bad, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as info:
+        main([*command, "--seed", bad])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "--seed" in err and "0 to 4294967295" in err and "Traceback" not in err
+    assert not any(tmp_path.iterdir())  # nothing was written

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from genlfd.cli._arguments import seed
 from genlfd.cli._output import format_table
 
 
@@ -27,7 +28,7 @@ def register(subparsers) -> None:
     )
     parser.add_argument("--synthetic", action="store_true", help="the synthetic two-frame slit task instead of the simulated workcell")
     parser.add_argument("-o", "--output", type=Path, default=Path("genlfd-report"), help="report folder (default: %(default)s)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the data and the model (default: %(default)s)")
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the data and the model (default: %(default)s)")
     parser.add_argument("--demos", type=_at_least(2), default=5, help="training demonstrations M (default: %(default)s)")
     parser.add_argument("--scenes", type=_at_least(1), default=None,
                         help="held-out scenes to reproduce (default: 20 simulated, 5 synthetic)")

@@ -11,6 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from genlfd.cli._arguments import seed
 from genlfd.cli._output import emit_json
 
 
@@ -26,7 +27,7 @@ def register(subparsers) -> None:
     )
     parser.add_argument("--task", default="pick-and-place", help=f"task name (known: {', '.join(sorted(TASKS))})")
     parser.add_argument("--trials", type=int, default=100, help="new scenes to test in (default: %(default)s)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of demonstrations, model and scenes (default: %(default)s)")
+    parser.add_argument("--seed", type=seed, default=0, help="seed of demonstrations, model and scenes (default: %(default)s)")
     parser.add_argument("--demos", type=Path, default=None, help="train on this demonstration folder instead of teaching")
     parser.add_argument("--n-demos", type=int, default=5, help="demonstrations to teach when --demos is not given")
     parser.add_argument("--components", type=int, default=DEFAULT_COMPONENTS, help="TP-GMM components K (default: %(default)s)")

@@ -11,6 +11,8 @@ import argparse
 import time
 from pathlib import Path
 
+from genlfd.cli._arguments import seed
+
 
 def register(subparsers) -> None:
     from genlfd.sim.tasks import TASKS
@@ -23,7 +25,7 @@ def register(subparsers) -> None:
     parser.add_argument("--task", default="pick-and-place", help=f"task name (known: {', '.join(sorted(TASKS))})")
     parser.add_argument("-o", "--output", type=Path, required=True, help="demonstration folder to create")
     parser.add_argument("--demos", type=int, default=5, help="demonstrations to record (default: %(default)s)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the scenes (default: %(default)s)")
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the scenes (default: %(default)s)")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet window")
     parser.add_argument("--overwrite", action="store_true", help="replace an existing demonstration folder")
     parser.set_defaults(func=main)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from genlfd.cli._arguments import seed
 from genlfd.cli._output import emit_json, format_table
 
 
@@ -27,7 +28,7 @@ def register(subparsers) -> None:
     p.add_argument("--model", choices=("tpgmm", "ring"), default="tpgmm", help="TP-GMM or ring TP-GMM (default: %(default)s)")
     p.add_argument("--components", type=int, default=DEFAULT_COMPONENTS, help="Gaussian components K (default: %(default)s)")
     p.add_argument("--n-relevant", default="2", help="relevant frames among the leads: an integer or 'auto' (default: 2)")
-    p.add_argument("--seed", type=int, default=0, help="seed of EM and the relevant-frame search (default: 0)")
+    p.add_argument("--seed", type=seed, default=0, help="seed of EM and the relevant-frame search (default: 0)")
     p.add_argument("--detector", choices=("sift", "orb", "akaze"), default="sift")
     p.add_argument("--min-group-size", type=int, default=2,
                    help="image frames: smallest redundant-frame group whose lead may be relevant (default: 2)")

@@ -40,10 +40,12 @@ METHODS = {
 
 
 def add_arguments(parser) -> None:
+    from genlfd.cli._arguments import seed
+
     parser.add_argument("--runs", type=int, default=20, help="runs per P (default 20, as the thesis)")
     parser.add_argument("--frames", type=int, nargs="+", default=list(FRAME_COUNTS), metavar="P",
                         help="lead-frame counts P (default 5 10 ... 35)")
-    parser.add_argument("--seed", type=int, default=0, help="base seed of the set-ups and searches")
+    parser.add_argument("--seed", type=seed, default=0, help="base seed of the set-ups and searches")
 
 
 def make_run(n_frames: int, seed: int):

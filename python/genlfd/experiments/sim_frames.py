@@ -20,8 +20,10 @@ DESCRIPTION = "simulated workcell: frames chosen from the camera images over see
 
 
 def add_arguments(parser) -> None:
+    from genlfd.cli._arguments import seed
+
     parser.add_argument("--runs", type=int, default=20, help="teach-and-train runs (default %(default)s)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the first run (default %(default)s)")
+    parser.add_argument("--seed", type=seed, default=0, help="seed of the first run (default %(default)s)")
     parser.add_argument("--task", default="pick-and-place", help="simulated task (default %(default)s)")
 
 
