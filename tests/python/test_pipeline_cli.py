@@ -168,3 +168,20 @@ def test_a_bad_seed_is_refused_by_name_before_any_work(command, bad, capsys, tmp
     err = capsys.readouterr().err
     assert "--seed" in err and "0 to 4294967295" in err and "Traceback" not in err
     assert not any(tmp_path.iterdir())  # nothing was written
+
+
+def test_validate_fails_when_no_validation_demonstration_could_be_reproduced(models, folder, scenes, tmp_path, capsys):
+    import shutil
+
+    import cv2
+
+    from genlfd.datasets.scenes import TABLE_BGR
+
+    copy = tmp_path / "blank"
+    shutil.copytree(folder, copy)
+    image = next(p for p in copy.iterdir() if p.stem == "demo_6" and p.suffix in (".png", ".jpg"))
+    blank = np.full_like(scenes.images[5], TABLE_BGR)  # the validation scene with every object gone
+    cv2.imwrite(str(image), blank)
+    assert main(["validate", str(copy), str(models / "image.json")]) == 1
+    out = capsys.readouterr()
+    assert "not found" in out.out and "no validation demonstration could be reproduced" in out.err

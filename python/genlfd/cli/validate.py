@@ -8,6 +8,7 @@ demonstration and their mean.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from genlfd.cli._output import emit_json, format_table
@@ -40,4 +41,9 @@ def main(args: argparse.Namespace) -> int:
             print(f"demo {r['demo']}: {r['not_found']}")
     if args.json:
         emit_json(result)
+    if result["not_found"] == len(result["rows"]):
+        # Nothing was validated: a script that checks the exit code must not read this as a pass.
+        print(f"genlfd validate: no validation demonstration could be reproduced ({result['not_found']} of "
+              f"{len(result['rows'])} not found)", file=sys.stderr)
+        return 1
     return 0
