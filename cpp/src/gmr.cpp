@@ -71,6 +71,9 @@ void GMRConditioner::predict(const Eigen::Ref<const Eigen::RowVectorXd>& t, Eige
     case 3: accumulate<3>(t, means, covariances); break;
     case 4: accumulate<4>(t, means, covariances); break;
     case 5: accumulate<5>(t, means, covariances); break;
+    case 6: accumulate<6>(t, means, covariances); break;
+    case 7: accumulate<7>(t, means, covariances); break;
+    case 8: accumulate<8>(t, means, covariances); break;
     default: accumulate<Eigen::Dynamic>(t, means, covariances); break;
   }
 }

@@ -89,6 +89,7 @@ double EMEngine::e_step(const EMParams& prm, const SmoothingSpec& spec, Eigen::M
       for (int i = 0; i < D_; ++i) log_det += std::log(llt_.matrixLLT()(i, i));
       const double c0 = -(0.5 * D_ * kLog2Pi + log_det);
       if (fused_quad(X, linv, v, c0, frame_ll_.col(k).data())) continue;
+      // Generic path (D > kMaxFusedDim or no SSE2): one pass over the points per entry of L^-1.
       auto q = frame_ll_.col(k).array();
       q.setZero();
       for (int i = 0; i < D_; ++i) {

@@ -97,6 +97,9 @@ Reproduction TPGMM::reproduce(const std::vector<Frame>& frames, const Eigen::Row
       case 3: fuse_frames<3>(mus, covs, As, bs, O, out); break;
       case 4: fuse_frames<4>(mus, covs, As, bs, O, out); break;
       case 5: fuse_frames<5>(mus, covs, As, bs, O, out); break;
+      case 6: fuse_frames<6>(mus, covs, As, bs, O, out); break;  // x y z g + yaw (cos, sin): D = 7
+      case 7: fuse_frames<7>(mus, covs, As, bs, O, out); break;
+      case 8: fuse_frames<8>(mus, covs, As, bs, O, out); break;
       default: fuse_frames<Eigen::Dynamic>(mus, covs, As, bs, O, out); break;
     }
     return out;

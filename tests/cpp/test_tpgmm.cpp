@@ -1,10 +1,14 @@
 #include <catch2/catch.hpp>
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "genlfd/errors.hpp"
+#include "genlfd/gaussian.hpp"
 #include "genlfd/tpgmm.hpp"
 #include "synthetic.hpp"
 
@@ -26,6 +30,84 @@ TPGMMOptions fixed_iterations(int n, double reg) {
 // Rigid motion of the plane applied to a frame: xi -> R xi + c.
 Frame moved(const Frame& f, const Eigen::Matrix2d& R, const Eigen::Vector2d& c) {
   return Frame(R * f.A(), R * f.b() + c);
+}
+
+// Plain EM from the formulas (GENLFD.md section 3), point by point with one Cholesky solve per
+// point and component: the independent expectation for the fused kernels of tpgmm_em.cpp.
+struct ReferenceEM {
+  const std::vector<Eigen::MatrixXd>& local;  // per frame (D x N)
+  int K;
+  Eigen::VectorXd priors;
+  Eigen::MatrixXd means, covs;  // TPGMM storage layout
+
+  int P() const { return static_cast<int>(local.size()); }
+  int D() const { return static_cast<int>(local[0].rows()); }
+  int N() const { return static_cast<int>(local[0].cols()); }
+
+  // Weighted mean and scatter / (sum w - dof) + reg I of frame p into component c = p*K + k.
+  void moments(int p, int k, const Eigen::VectorXd& w, double reg, double dof) {
+    const int c = p * K + k, D = this->D();
+    const Eigen::VectorXd mu = local[p] * w / w.sum();
+    Eigen::MatrixXd S = Eigen::MatrixXd::Zero(D, D);
+    for (int n = 0; n < N(); ++n) {
+      const Eigen::VectorXd d = local[p].col(n) - mu;
+      S += w(n) * d * d.transpose();
+    }
+    means.col(c) = mu;
+    covs.middleCols(c * D, D) = S / (w.sum() - dof) + reg * Eigen::MatrixXd::Identity(D, D);
+  }
+
+  // Time bins, sample covariance + 1e-4 I, priors by counts.
+  void init_time_bins() {
+    const Eigen::RowVectorXd t = local[0].row(0);
+    const double t0 = t.minCoeff(), t1 = t.maxCoeff();
+    Eigen::MatrixXd member = Eigen::MatrixXd::Zero(N(), K);
+    for (int n = 0; n < N(); ++n)
+      member(n, std::min(K - 1, static_cast<int>(std::floor(K * (t(n) - t0) / (t1 - t0))))) = 1.0;
+    means.resize(D(), K * P());
+    covs.resize(D(), D() * K * P());
+    for (int p = 0; p < P(); ++p)
+      for (int k = 0; k < K; ++k) moments(p, k, member.col(k), 1e-4, 1.0);
+    priors = member.colwise().sum().transpose() / N();
+  }
+
+  // One E-step and M-step; returns the mean per-point log-likelihood before the M-step.
+  double iterate(double reg) {
+    Eigen::MatrixXd log_joint(N(), K);
+    for (int n = 0; n < N(); ++n)
+      for (int k = 0; k < K; ++k) {
+        double a = std::log(priors(k));
+        for (int p = 0; p < P(); ++p) {
+          const int c = p * K + k;
+          const Eigen::LLT<Eigen::MatrixXd> llt(covs.middleCols(c * D(), D()));
+          const Eigen::VectorXd y = llt.matrixL().solve(local[p].col(n) - means.col(c));
+          const double log_det = llt.matrixL().toDenseMatrix().diagonal().array().log().sum();
+          a += -0.5 * y.squaredNorm() - log_det - 0.5 * D() * kLog2Pi;
+        }
+        log_joint(n, k) = a;
+      }
+    Eigen::MatrixXd gamma(N(), K);
+    double ll = 0.0;
+    for (int n = 0; n < N(); ++n) {
+      const double mx = log_joint.row(n).maxCoeff();
+      const double lse = mx + std::log((log_joint.row(n).array() - mx).exp().sum());
+      gamma.row(n) = (log_joint.row(n).array() - lse).exp();
+      ll += lse / N();
+    }
+    for (int p = 0; p < P(); ++p)
+      for (int k = 0; k < K; ++k) moments(p, k, gamma.col(k), reg, 0.0);
+    priors = gamma.colwise().sum().transpose() / N();
+    return ll;
+  }
+};
+
+// |a - b| relative to |b|, block by block of `cols` columns (a covariance, or a mean column).
+double max_block_rel_error(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, int cols) {
+  double worst = 0.0;
+  for (Eigen::Index c = 0; c < b.cols(); c += cols)
+    worst = std::max(worst, (a.middleCols(c, cols) - b.middleCols(c, cols)).norm() /
+                                b.middleCols(c, cols).norm());
+  return worst;
 }
 
 }  // namespace
@@ -382,27 +464,74 @@ TEST_CASE("local data invert scaled and reflected frames (a solve, not a transpo
     }
 }
 
-TEST_CASE("D = 7 (generic kernels) gives the same EM as the fused kernels would: monotone, normalised", "[tpgmm][em]") {
-  // The fused SSE2 passes cover D <= 6; this exercises the generic Eigen path, with an odd N.
+TEST_CASE("D = 13 (generic kernels) gives the same EM as the fused kernels would: monotone, normalised", "[tpgmm][em]") {
+  // The fused SSE2 passes cover D <= 12; this exercises the generic Eigen path, with an odd N.
   std::mt19937 rng(4);
   std::normal_distribution<double> n(0.0, 1.0);
   std::vector<Demonstration> demos;
   for (int m = 0; m < 3; ++m) {
-    Eigen::MatrixXd p(7, 51);
+    Eigen::MatrixXd p(13, 51);
     for (int i = 0; i < 51; ++i) {
       const double s = i / 50.0;
-      p.col(i) << s, std::sin(3 * s), std::cos(2 * s), s * s, 0.5 * s, -s, std::sin(s);
-      p.bottomRows(6).col(i) += 0.05 * Eigen::Matrix<double, 6, 1>::NullaryExpr([&] { return n(rng); });
+      p.col(i) << s, std::sin(3 * s), std::cos(2 * s), s * s, 0.5 * s, -s, std::sin(s), std::cos(s), s * s * s,
+          std::sin(5 * s), 1 - s, std::cos(4 * s), std::sqrt(s);
+      p.bottomRows(12).col(i) += 0.05 * Eigen::Matrix<double, 12, 1>::NullaryExpr([&] { return n(rng); });
     }
     demos.emplace_back(p, std::vector<Frame>{Frame::planar(0.1 * m, 0.0, 0.3 * m)});
   }
   TPGMMOptions o = fixed_iterations(15, 0.0);
   o.n_components = 3;
   TPGMM m(o);
-  m.fit(demos, DataLayout::planar({"a", "b", "c", "d"}));
+  m.fit(demos, DataLayout::planar({"a", "b", "c", "d", "e", "f", "g", "h", "i", "j"}));
   const auto& h = m.fit_info().log_likelihood_history;
   for (size_t i = 1; i < h.size(); ++i) REQUIRE(h[i] >= h[i - 1] - 1e-12 * std::abs(h[i - 1]));
   CHECK(m.priors().sum() == Approx(1.0).epsilon(1e-14));
   // Final parameters scored on the training data beat the initial ones.
   CHECK(m.score(demos) > h.front());
+}
+
+TEST_CASE("EM at D = 7, 9, 12 (fused kernels) and 13 (generic) matches a point-by-point reference EM", "[tpgmm][em]") {
+  // Two frames, N = 3 x 101 (odd: the kernels' one-point tails run too), K = 3; the pass-through
+  // dims are smooth profiles with noise, so every covariance is well conditioned and rounding
+  // differences stay at rounding level through the iterations.
+  const int n_iter = 8;
+  const double reg = 1e-6;
+  for (int D : {7, 9, 12, 13}) {
+    CAPTURE(D);
+    std::mt19937 rng(11 + D);
+    std::normal_distribution<double> noise(0.0, 0.02);
+    std::vector<Demonstration> demos = two_frame_demos(3, 17, 0.01, 101);
+    std::vector<std::string> extra;
+    for (int d = 3; d < D; ++d) extra.push_back("e" + std::to_string(d));
+    for (auto& demo : demos) {
+      Eigen::MatrixXd p(D, demo.path.cols());
+      p.topRows(3) = demo.path;
+      for (Eigen::Index i = 0; i < p.cols(); ++i)
+        for (int d = 3; d < D; ++d) p(d, i) = 0.3 * std::sin((d - 1) * demo.path(0, i) + d) + noise(rng);
+      demo.path = p;
+    }
+    const DataLayout layout = DataLayout::planar(extra);
+    TPGMMOptions o = fixed_iterations(n_iter, reg);
+    o.n_components = 3;
+    TPGMM m(o);
+    m.fit(demos, layout);
+
+    const auto local = local_data(demos, layout);
+    ReferenceEM ref{local, 3, {}, {}, {}};
+    ref.init_time_bins();
+    const FitInfo& info = m.fit_info();
+    CHECK((info.initial_priors - ref.priors).cwiseAbs().maxCoeff() < 1e-14);
+    CHECK(max_block_rel_error(info.initial_means, ref.means, 1) < 1e-10);
+    CHECK(max_block_rel_error(info.initial_covariances, ref.covs, D) < 1e-10);
+
+    REQUIRE(info.log_likelihood_history.size() == static_cast<size_t>(n_iter));
+    for (int it = 0; it < n_iter; ++it) {
+      CAPTURE(it);
+      const double want = ref.iterate(reg);
+      CHECK(std::abs(info.log_likelihood_history[it] - want) <= 1e-10 * std::abs(want));
+    }
+    CHECK((m.priors() - ref.priors).cwiseAbs().maxCoeff() < 1e-10 * ref.priors.maxCoeff());
+    CHECK(max_block_rel_error(m.means(), ref.means, 1) < 1e-10);
+    CHECK(max_block_rel_error(m.covariances(), ref.covs, D) < 1e-10);
+  }
 }
