@@ -30,6 +30,7 @@ add_library(genlfd STATIC
   cpp/src/frame.cpp
   cpp/src/demonstration.cpp
   cpp/src/camera.cpp
+  cpp/src/pose.cpp
   # TP-GMM and TP-GMR
   cpp/src/gaussian.cpp
   cpp/src/gmm.cpp
@@ -62,13 +63,15 @@ target_compile_options(genlfd PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wext
 # --- genlfd::vision: task parameters from images. OpenCV; kept apart so a controller that only
 # reproduces paths links Eigen and nothing else.
 if(GENLFD_BUILD_VISION)
-  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d calib3d)
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
   add_library(genlfd_vision STATIC
     cpp/src/vision/hands.cpp
     cpp/src/vision/keypoints.cpp
     cpp/src/vision/matching.cpp
     cpp/src/vision/groups.cpp
     cpp/src/vision/localisation.cpp
+    cpp/src/vision/task_model.cpp
+    cpp/src/vision/task_model_io.cpp
   )
   add_library(genlfd::vision ALIAS genlfd_vision)
   set_target_properties(genlfd_vision PROPERTIES EXPORT_NAME vision)
@@ -76,7 +79,7 @@ if(GENLFD_BUILD_VISION)
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
     $<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(genlfd_vision PUBLIC genlfd ${OpenCV_LIBS})
+  target_link_libraries(genlfd_vision PUBLIC genlfd ${OpenCV_LIBS} PRIVATE nlohmann_json::nlohmann_json)
   target_compile_options(genlfd_vision PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra>)
 endif()
 
@@ -96,6 +99,7 @@ if(GENLFD_BUILD_PYTHON)
     cpp/bindings/convert.cpp
     cpp/bindings/tpgmm.cpp
     cpp/bindings/camera.cpp
+    cpp/bindings/pose.cpp
     cpp/bindings/relevance.cpp
   )
   if(GENLFD_BUILD_VISION)
@@ -115,6 +119,7 @@ if(GENLFD_BUILD_PYTHON)
     set_target_properties(_genlfd PROPERTIES
       LIBRARY_OUTPUT_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/python/genlfd")
   endif()
+  include(cmake/stubs.cmake)  # _genlfd/*.pyi generated from the built module
 endif()
 
 # --- Install and export, so a controller's CMake project can find_package(genlfd).
@@ -146,6 +151,15 @@ if(GENLFD_BUILD_TESTS OR GENLFD_BUILD_EXAMPLES)
 endif()
 if(GENLFD_BUILD_TESTS)
   add_subdirectory(tests/cpp)
+  # The Python suite runs under ctest too, so one `ctest` runs everything (as manif does). It
+  # tests the package installed for Python_EXECUTABLE (make test installs the current sources).
+  # Sanitizer builds leave it out: the C++ tests are what they instrument.
+  option(GENLFD_PYTEST "Run the Python tests (pytest) under ctest" ON)
+  if(GENLFD_PYTEST AND Python_EXECUTABLE)
+    add_test(NAME pytest COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(pytest PROPERTIES TIMEOUT 2400)
+  endif()
 endif()
 if(GENLFD_BUILD_EXAMPLES AND NOT SKBUILD)
   include(cmake/genlfdExampleTests.cmake)

@@ -12,11 +12,11 @@ demo: setup
 	$(PY) -m genlfd demo
 
 test: setup
+	PYTHONPATH=python .venv/bin/lint-imports --no-logo  # the import contract of pyproject.toml
 	cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DGENLFD_BUILD_TESTS=ON \
 	      -DGENLFD_BUILD_EXAMPLES=ON -DPython_EXECUTABLE=$(abspath $(PY))
 	cmake --build $(BUILD) -j $(JOBS)
-	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
-	$(PY) -m pytest -q
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)  # C++ tests, the examples and pytest
 
 clean:
 	rm -rf build .venv/.genlfd-package

@@ -27,3 +27,21 @@ set_tests_properties(example.build PROPERTIES FIXTURES_REQUIRED example_configur
                                               FIXTURES_SETUP example_built)
 set_tests_properties(example.model PROPERTIES FIXTURES_SETUP example_model)
 set_tests_properties(example.reproduce PROPERTIES FIXTURES_REQUIRED "example_built;example_model")
+
+# From an image to a path in C++: a task model trained by `genlfd train` on a thesis task, the
+# installed reproduce_from_image example against `genlfd reproduce` on the same files. Needs the
+# Python package (make test installs it into Python_EXECUTABLE's environment) and ../shared/data.
+set(_thesis_task ${PROJECT_SOURCE_DIR}/../shared/data/thesis-tasks/cubeinbox3)
+if(GENLFD_BUILD_VISION AND Python_EXECUTABLE AND EXISTS ${_thesis_task}/task.json)
+  set(_ex_task_model ${CMAKE_BINARY_DIR}/example-cubeinbox3.model)
+  add_executable(genlfd_resave_task_model tests/cpp/resave_task_model.cpp)
+  target_link_libraries(genlfd_resave_task_model PRIVATE genlfd::vision)
+  add_test(NAME example.train_task_model
+           COMMAND ${Python_EXECUTABLE} -m genlfd train ${_thesis_task} -o ${_ex_task_model})
+  add_test(NAME example.reproduce_from_image
+           COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/cpp/check_reproduce_from_image.py
+                   ${_ex_build}/reproduce_from_image $<TARGET_FILE:genlfd_resave_task_model> ${_ex_task_model}
+                   ${_thesis_task}/demo_6.jpg ${CMAKE_BINARY_DIR}/example-reproduce-from-image)
+  set_tests_properties(example.train_task_model PROPERTIES FIXTURES_SETUP example_task_model)
+  set_tests_properties(example.reproduce_from_image PROPERTIES FIXTURES_REQUIRED "example_built;example_task_model")
+endif()

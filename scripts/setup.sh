@@ -33,11 +33,13 @@ deps_key=$(sha256sum pyproject.toml | cut -d' ' -f1)
 if [ "$(cat "$deps_stamp" 2>/dev/null)" != "$deps_key" ]; then
   echo "setup: installing Python dependencies"
   .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.11" "pytest>=7"
+  # The build requirements too: the package is built below with --no-build-isolation.
   .venv/bin/python - <<'PY' > .venv/.genlfd-requirements
 import tomllib
-project = tomllib.load(open("pyproject.toml", "rb"))["project"]
-print("\n".join(project["dependencies"] + project["optional-dependencies"]["test"]))
+config = tomllib.load(open("pyproject.toml", "rb"))
+project = config["project"]
+print("\n".join(config["build-system"]["requires"] + project["dependencies"]
+                + project["optional-dependencies"]["test"]))
 PY
   .venv/bin/python -m pip install -q -r .venv/.genlfd-requirements
   echo "$deps_key" > "$deps_stamp"

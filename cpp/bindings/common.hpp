@@ -22,10 +22,11 @@ void bind_relevance(py::module_& m);
 void bind_metrics(py::module_& m);
 void bind_rings(py::module_& m);
 void bind_camera(py::module_& m);
+void bind_pose(py::module_& m);           // SE(2) poses
 void bind_hands(py::module_& m);          // vision builds only (GENLFD_WITH_VISION)
 void bind_keypoints(py::module_& m);      // vision builds only: keypoints + matching
 void bind_frame_groups(py::module_& m);   // vision builds only: groups + localisation
-void bind_task_model(py::module_& m);     // vision builds only: a saved task model's frames and groups
+void bind_task_model(py::module_& m);     // vision builds only: genlfd::TaskModel
 
 // --- numpy <-> Eigen. A numpy C-order (T, D) array is an Eigen column-major (D x T) matrix in
 // the same memory, so paths cross without reordering.

@@ -46,7 +46,7 @@ void bind_hands(py::module_& m) {
       .def_readwrite("max_working_pixels", &SkinHandParams::max_working_pixels);
 
   py::class_<SkinHandDetector>(m, "SkinHandDetector", "Skin-colour hand detector without learned weights.")
-      .def(py::init<const SkinHandParams&>(), py::arg("params") = SkinHandParams())
+      .def(py::init<const SkinHandParams&>(), py::arg_v("params", SkinHandParams(), "SkinHandParams()"))
       .def_property_readonly("params", &SkinHandDetector::params)
       .def(
           "detect",

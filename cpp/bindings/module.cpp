@@ -8,12 +8,13 @@ PYBIND11_MODULE(_genlfd, m) {
   genlfd::bindings::bind_metrics(m);
   genlfd::bindings::bind_tpgmm(m);
   genlfd::bindings::bind_camera(m);
+  genlfd::bindings::bind_pose(m);
   genlfd::bindings::bind_relevance(m);
+  genlfd::bindings::bind_rings(m);  // before the task model, which returns ring models
 #ifdef GENLFD_WITH_VISION
   genlfd::bindings::bind_hands(m);
   genlfd::bindings::bind_keypoints(m);
   genlfd::bindings::bind_frame_groups(m);
   genlfd::bindings::bind_task_model(m);
 #endif
-  genlfd::bindings::bind_rings(m);
 }

@@ -10,11 +10,13 @@
 #include <sstream>
 
 #include "genlfd/errors.hpp"
+#include "json_reader.hpp"
 
 namespace genlfd {
 namespace {
 
 using json = nlohmann::json;
+using Reader = detail::JsonReader;
 
 json matrix_rows(const Eigen::Ref<const Eigen::MatrixXd>& m) {
   json rows = json::array();
@@ -46,83 +48,20 @@ json frames_json(const Eigen::MatrixXd& means, const Eigen::MatrixXd& covs, int 
   return frames;
 }
 
-class Reader {
-public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
 
-  [[noreturn]] void fail(const std::string& where, const std::string& what) const {
-    throw ModelFormatError(source_ + ": " + where + ": " + what);
+void read_frames(const Reader& r, const json& v, const std::string& where, int P, int K, int D, Eigen::MatrixXd& means,
+                 Eigen::MatrixXd& covs) {
+  r.array(v, where, P);
+  means.resize(D, K * P);
+  covs.resize(D, D * K * P);
+  for (int p = 0; p < P; ++p) {
+    const std::string w = where + "[" + std::to_string(p) + "]";
+    means.middleCols(p * K, K) = r.matrix(r.key(v[p], w, "means"), w + ".means", K, D).transpose();
+    const json& c = r.array(r.key(v[p], w, "covariances"), w + ".covariances", K);
+    for (int k = 0; k < K; ++k)
+      covs.middleCols((p * K + k) * D, D) = r.matrix(c[k], w + ".covariances[" + std::to_string(k) + "]", D, D);
   }
-  const json& key(const json& obj, const std::string& where, const char* name) const {
-    if (!obj.is_object()) fail(where, "expected an object");
-    auto it = obj.find(name);
-    if (it == obj.end()) fail(where, std::string("missing key '") + name + "'");
-    return *it;
-  }
-  double number(const json& v, const std::string& where) const {
-    if (!v.is_number()) fail(where, "expected a finite number, got " + std::string(v.type_name()));
-    const double x = v.get<double>();
-    if (!std::isfinite(x)) fail(where, "is not finite");
-    return x;
-  }
-  long long integer(const json& v, const std::string& where) const {
-    if (!v.is_number_integer()) fail(where, "expected an integer");
-    return v.get<long long>();
-  }
-  bool boolean(const json& v, const std::string& where) const {
-    if (!v.is_boolean()) fail(where, "expected true or false");
-    return v.get<bool>();
-  }
-  std::string string(const json& v, const std::string& where) const {
-    if (!v.is_string()) fail(where, "expected a string");
-    return v.get<std::string>();
-  }
-  const json& array(const json& v, const std::string& where, long long n) const {
-    if (!v.is_array()) fail(where, "expected an array");
-    if (n >= 0 && static_cast<long long>(v.size()) != n)
-      fail(where, "expected " + std::to_string(n) + " entries, got " + std::to_string(v.size()));
-    return v;
-  }
-  Eigen::VectorXd vector(const json& v, const std::string& where, long long n) const {
-    array(v, where, n);
-    Eigen::VectorXd out(v.size());
-    for (size_t i = 0; i < v.size(); ++i)
-      out(i) = number(v[i], where + "[" + std::to_string(i) + "]");
-    return out;
-  }
-  // (rows x cols) from a list of rows.
-  Eigen::MatrixXd matrix(const json& v, const std::string& where, int rows, int cols) const {
-    array(v, where, rows);
-    Eigen::MatrixXd out(rows, cols);
-    for (int i = 0; i < rows; ++i) out.row(i) = vector(v[i], where + "[" + std::to_string(i) + "]", cols);
-    return out;
-  }
-  std::vector<std::string> strings(const json& v, const std::string& where) const {
-    array(v, where, -1);
-    std::vector<std::string> out;
-    for (size_t i = 0; i < v.size(); ++i)
-      out.push_back(string(v[i], where + "[" + std::to_string(i) + "]"));
-    return out;
-  }
-
-  void frames(const json& v, const std::string& where, int P, int K, int D, Eigen::MatrixXd& means,
-              Eigen::MatrixXd& covs) const {
-    array(v, where, P);
-    means.resize(D, K * P);
-    covs.resize(D, D * K * P);
-    for (int p = 0; p < P; ++p) {
-      const std::string w = where + "[" + std::to_string(p) + "]";
-      means.middleCols(p * K, K) = matrix(key(v[p], w, "means"), w + ".means", K, D).transpose();
-      const json& c = array(key(v[p], w, "covariances"), w + ".covariances", K);
-      for (int k = 0; k < K; ++k)
-        covs.middleCols((p * K + k) * D, D) =
-            matrix(c[k], w + ".covariances[" + std::to_string(k) + "]", D, D);
-    }
-  }
-
-private:
-  std::string source_;
-};
+}
 
 }  // namespace
 
@@ -215,9 +154,9 @@ TPGMM model_from_json(const std::string& text, const std::string& source) {
     r.fail("options", e.what());
   }
 
-  const int K = static_cast<int>(r.integer(r.key(j, "top level", "n_components"), "n_components"));
-  const int P = static_cast<int>(r.integer(r.key(j, "top level", "n_frames"), "n_frames"));
-  const int D = static_cast<int>(r.integer(r.key(j, "top level", "n_dims"), "n_dims"));
+  const int K = r.integer(r.key(j, "top level", "n_components"), "n_components", 1, 100000);
+  const int P = r.integer(r.key(j, "top level", "n_frames"), "n_frames", 1, 100000);
+  const int D = r.integer(r.key(j, "top level", "n_dims"), "n_dims", 2, 10000);
   if (K != o.n_components)
     r.fail("n_components", std::to_string(K) + " disagrees with options.n_components = " +
                                std::to_string(o.n_components));
@@ -228,19 +167,19 @@ TPGMM model_from_json(const std::string& text, const std::string& source) {
   if (grid.size() < 1) r.fail("time_grid", "must not be empty");
   Eigen::VectorXd priors = r.vector(r.key(j, "top level", "priors"), "priors", K);
   Eigen::MatrixXd means, covs;
-  r.frames(r.key(j, "top level", "frames"), "frames", P, K, D, means, covs);
+  read_frames(r, r.key(j, "top level", "frames"), "frames", P, K, D, means, covs);
 
   FitInfo info;
   if (j.contains("fit")) {
     const json& jf = j["fit"];
-    info.n_iter = static_cast<int>(r.integer(r.key(jf, "fit", "n_iter"), "fit.n_iter"));
+    info.n_iter = r.integer(r.key(jf, "fit", "n_iter"), "fit.n_iter", 0);
     info.converged = r.boolean(r.key(jf, "fit", "converged"), "fit.converged");
     const Eigen::VectorXd h = r.vector(r.key(jf, "fit", "log_likelihood_history"),
                                        "fit.log_likelihood_history", -1);
     info.log_likelihood_history.assign(h.data(), h.data() + h.size());
     if (jf.contains("initial_priors")) {
       info.initial_priors = r.vector(jf["initial_priors"], "fit.initial_priors", K);
-      r.frames(r.key(jf, "fit", "initial_frames"), "fit.initial_frames", P, K, D,
+      read_frames(r, r.key(jf, "fit", "initial_frames"), "fit.initial_frames", P, K, D,
                info.initial_means, info.initial_covariances);
     }
   }

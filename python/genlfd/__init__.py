@@ -20,6 +20,7 @@ from genlfd.errors import (
 # Task parameters and data.
 from genlfd.layout import DataLayout
 from genlfd.frame import Frame
+from genlfd.pose import Pose2
 from genlfd.demonstration import Demonstration
 
 # Models and what is computed from them.
@@ -28,17 +29,8 @@ from genlfd.tpgmm import TPGMM
 from genlfd.rings import RingTPGMM
 from genlfd.relevance import RelevantFrameSearch, SubsetReproducer, choose_n_relevant, reproduce_subset
 from genlfd import metrics
+from genlfd.anchor import orientation_free_anchor
 from genlfd.orientation import choose_orientations
-
-
-def orientation_free_anchor(paths_xy, lead_poses, *, floor: float = 1e-6, turn: float = 0.0872664626):
-    """The anchor (cx, cy) metres of an orientation-less frame in its lead's local coordinates,
-    from paths (M, T, 2) and lead poses (M, 3); ``floor`` (m^2) and ``turn`` (rad, the rms turn
-    below which the demonstrations say little about the anchor) as in cpp/include/genlfd/anchor.hpp."""
-    import numpy as _np
-
-    return _genlfd.orientation_free_anchor(_np.ascontiguousarray(paths_xy, float),
-                                           _np.ascontiguousarray(lead_poses, float), float(floor), float(turn))
 
 # Cameras and demonstration folders (I/O).
 from genlfd.camera import Camera
@@ -66,6 +58,7 @@ __all__ = [
     "NotFittedError",
     "NumericalError",
     "Observation",
+    "Pose2",
     "RelevantFrameSearch",
     "RingTPGMM",
     "SubsetReproducer",

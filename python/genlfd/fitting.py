@@ -38,7 +38,8 @@ def held_at_ends(path: np.ndarray, n: int = END_HOLD) -> np.ndarray:
     return np.vstack([before, path, after])
 
 
-def fit_tpgmm(paths: Sequence[np.ndarray], frames: Sequence[Sequence], layout, n_components: int, seed: int = 0):
+def fit_pipeline_tpgmm(paths: Sequence[np.ndarray], frames: Sequence[Sequence], layout, n_components: int,
+                       seed: int = 0):
     """A TP-GMM on ``paths`` (each (T, D)) with their core ``frames``, by the recipe above; it
     reproduces on the first path's own time grid."""
     import genlfd
@@ -50,4 +51,8 @@ def fit_tpgmm(paths: Sequence[np.ndarray], frames: Sequence[Sequence], layout, n
                                         n_components=n_components, reg=REG, random_state=seed)
 
 
-__all__ = ["END_HOLD", "REG", "fit_tpgmm", "held_at_ends"]
+# TODO(issue 10): the old name, for genlfd/pipeline.py until it imports fit_pipeline_tpgmm; then
+# remove (genlfd.reference.fit_tpgmm is the numpy reference EM, an unrelated function).
+fit_tpgmm = fit_pipeline_tpgmm
+
+__all__ = ["END_HOLD", "REG", "fit_pipeline_tpgmm", "held_at_ends"]

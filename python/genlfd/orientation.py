@@ -27,6 +27,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from genlfd.anchor import orientation_free_anchor
 from genlfd.errors import InvalidInput
 
 MAX_EXHAUSTIVE = 4  # frames; beyond, each frame is decided alone against the others oriented
@@ -36,8 +37,6 @@ YAW_SPREAD_DEG = 10.0  # circular standard deviation that still counts as one ya
 
 def anchors(paths_xy: np.ndarray, lead_poses: np.ndarray) -> np.ndarray:
     """Anchor (P, 2) of every frame: ``paths_xy`` (M, T, 2), ``lead_poses`` (M, P, 3)."""
-    from genlfd import orientation_free_anchor
-
     return np.array([orientation_free_anchor(paths_xy, lead_poses[:, p]) for p in range(lead_poses.shape[1])])
 
 
@@ -45,7 +44,7 @@ def leave_one_out_cost(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequenc
                        seed: int) -> float:
     """Mean x-y distance (metres) between each demonstration and its reproduction by a TP-GMM
     fitted on the others, frames built from ``specs`` (FrameSpec) at ``lead_poses`` (M, P, 3)."""
-    from genlfd.fitting import fit_tpgmm
+    from genlfd.fitting import fit_pipeline_tpgmm
     from genlfd.task_model import model_frames, model_layout
 
     M = len(paths)
@@ -53,7 +52,8 @@ def leave_one_out_cost(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequenc
     costs = []
     for held in range(M):
         rest = [m for m in range(M) if m != held]
-        fitted = fit_tpgmm([paths[m] for m in rest], [frames[m] for m in rest], model_layout(0), n_components, seed)
+        fitted = fit_pipeline_tpgmm([paths[m] for m in rest], [frames[m] for m in rest], model_layout(0), n_components,
+                                    seed)
         means, _ = fitted.reproduce(frames[held], t=paths[held][:, 0])
         costs.append(np.linalg.norm(np.asarray(means)[:, :2] - paths[held][:, 1:3], axis=1).mean())
     return float(np.mean(costs))

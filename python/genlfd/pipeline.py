@@ -13,9 +13,11 @@ from typing import Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
+from genlfd import _genlfd
 from genlfd.errors import FrameNotFound, InvalidInput
 from genlfd.orientation import MAX_JOINT_SUBSETS, choose_frames, choose_orientations, yaw_order as choose_yaw_order
-from genlfd.task_model import COLUMNS, FrameSpec, ImageFrames, TaskModel, model_frames, model_layout
+from genlfd.frame_spec import COLUMNS, FrameSpec, ImageFrames
+from genlfd.task_model import TaskModel, model_frames, model_layout
 
 DEFAULT_COMPONENTS = 10  # with the ends held (genlfd.fitting): 8-12 all give d_start ~1 mm or less
 MAX_LEADS = 25
@@ -236,10 +238,8 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
     summary["orientation_less"] = {s.name: not s.oriented for s in specs}
     summary["anchors_m"] = {s.name: [float(v) for v in s.anchor] for s in specs if not s.oriented}
     d = []
-    for path, demo in zip(paths, demos):
-        rep_path = regress(task_model, demo.frames)
-
-        d.append(metrics.d_total(rep_path[:, 1:3], path[:, 1:3]))
+    for path, pose in zip(paths, poses):
+        d.append(metrics.d_total(regress(task_model, pose)[:, 1:3], path[:, 1:3]))
     summary["training_d_total"] = float(np.mean(d))
     summary["frames_used"] = [s.to_dict() for s in specs]
     task_model.info = {k: v for k, v in summary.items() if k != "frames_used"}
@@ -301,128 +301,53 @@ def _hand_poses(tr) -> Optional[np.ndarray]:
     return np.array([[f[0], f[1], f[3]] for f in found])
 
 
-def regress(task_model: TaskModel, frames) -> np.ndarray:
-    """TP-GMR path for core frames (one per model frame): (T, 5: t, x, y, z, g), g clipped to
-    [0, 1], and a 6th column, the gripper yaw in (-pi/n, pi/n] radians, when the model learnt it
-    (yaw order n: the yaw is known modulo 2 pi / n)."""
-    m = task_model.model
-    t = np.asarray(m.time_grid_ if hasattr(m, "time_grid_") else m.tpgmm_.time_grid_, float)
-    means, _ = m.reproduce(list(frames), t=t)
-    means = np.asarray(means, float)
-    means[:, 3] = np.clip(means[:, 3], 0.0, 1.0)
-    if not task_model.yaw_order:
-        return np.column_stack([t, means])
-    yaw = np.arctan2(means[:, 5], means[:, 4]) / task_model.yaw_order
-    return np.column_stack([t, means[:, :4], yaw])
+def regress(task_model: TaskModel, lead_poses, t=None) -> np.ndarray:
+    """TP-GMR path (``genlfd::TaskModel::reproduce``) for the lead poses (P, 3: x, y metres,
+    angle rad) of the model's frames: (T, 5: t, x, y, z, g), g clipped to [0, 1], and a 6th
+    column, the gripper yaw in (-pi/n, pi/n] radians, when the model learnt it (yaw order n: the
+    yaw is known modulo 2 pi / n). ``t``: query times inside the trained range (default its grid)."""
+    poses = np.ascontiguousarray(np.asarray(lead_poses, float).reshape(-1, 3))
+    located = _genlfd.vision.LocatedFrames(task_model.frame_names, poses, [True] * len(poses))
+    times = None if t is None else np.asarray(t, float).reshape(-1)
+    return np.asarray(task_model.core.reproduce(located, times).values)
 
 
 def find_frames(task_model: TaskModel, *, image: Optional[np.ndarray] = None, depth: Optional[np.ndarray] = None,
-                known: Optional[Mapping[str, Sequence[float]]] = None, localiser=None,
-                retry_min_inliers: int = 2) -> FoundFrames:
-    """The model's frames in one scene: from ``known`` poses {name: (x, y, angle)} or from ``image``.
+                known: Optional[Mapping[str, Sequence[float]]] = None) -> FoundFrames:
+    """The model's frames in one scene: from ``known`` poses {name: (x, y, angle)} or from ``image``
+    (``genlfd::TaskModel::locate``: keypoints at ``depth`` when the model was trained with depth).
 
     Raises
     ------
     FrameNotFound
         An object (a relevant group, the hand) is not visible; a known frame is not given.
     InvalidInput
-        A known frame name the model does not use; an image for a known-frame model.
+        A known frame name the model does not use; an image for a known-frame model or the
+        reverse; depth for a model that does not use it.
     """
-    specs = task_model.frames
+    core = task_model.core
     if task_model.source == "known":
         if known is None:
             raise InvalidInput(f"this model uses known frames {task_model.frame_names}: give each as NAME=x,y,angle")
-        unknown = sorted(set(known) - set(task_model.frame_names))
-        if unknown:
-            raise InvalidInput(f"unknown frame name(s) {unknown}; this model's frames are {task_model.frame_names}")
-        missing = [n for n in task_model.frame_names if n not in known]
-        if missing:
-            raise FrameNotFound(f"frame(s) {missing} not given; this model needs {task_model.frame_names}")
-        poses = np.array([[float(v) for v in known[n]][:3] for n in task_model.frame_names])
-        return FoundFrames(poses, np.ones(len(specs), bool), task_model.frame_names)
-    if image is None:
-        raise InvalidInput("this model finds its frames in an image: give the new scene's image")
-    poses = np.zeros((len(specs), 3))
-    seen = np.ones(len(specs), bool)
-    groups = [s for s in specs if s.kind == "group"]
-    if groups:
-        loc = localise(task_model, image, depth, localiser, retry_min_inliers)
-        by_group = {int(g): k for k, g in enumerate(loc.groups)}
-    for p, s in enumerate(specs):
-        if s.kind == "group":
-            k = by_group[s.group]
-            poses[p] = loc.poses[k]
-            seen[p] = bool(loc.seen[k])
-        elif s.kind == "hand":
-            from genlfd.hands import hand_frame
-
-            h = hand_frame(image, task_model.image.groups.frames.camera)
-            if h is None:
-                raise FrameNotFound("the hand frame: no hand found in the image (the model needs the operator's hand)")
-            poses[p] = (h[0], h[1], h[3])
-    return FoundFrames(poses, seen, task_model.frame_names)
-
-
-RETRY_RATIO = 0.75  # a second, looser match when the strict test-time ratio (0.6) finds an object nowhere
-
-
-def localise(task_model: TaskModel, image, depth=None, localiser=None, retry_min_inliers: int = 2):
-    """Localise the model's relevant groups in ``image`` (keypoints at ``depth`` when given and the
-    model was trained with depth). Raises FrameNotFound naming the object.
-
-    Matching uses the original's strict test-time ratio first; if some object is then found
-    nowhere, it is matched once more with ratio :data:`RETRY_RATIO` and at least
-    ``retry_min_inliers`` agreeing members (few-member groups lose all their matches to the strict
-    test on a differently lit image) before giving up.
-    """
-    loc = localiser or task_model.localiser()
-    try:
-        return _localise_once(loc, image, depth, task_model.image.use_depth)
-    except FrameNotFound:
-        cache = task_model.__dict__.setdefault("_loose_localisers", {})
-        loose = cache.get(retry_min_inliers)
-        if loose is None:
-            from genlfd.frames_from_images import Localiser
-
-            # two agreeing members at least: a looser ratio lets single chance matches through
-            opts = dict(task_model.image.localiser_options, ratio=RETRY_RATIO, min_inliers=int(retry_min_inliers))
-            loose = Localiser(task_model.image.groups, task_model.relevant_groups, **opts)
-            cache[retry_min_inliers] = loose
-        try:
-            return _localise_once(loose, image, depth, task_model.image.use_depth)
-        except FrameNotFound as e:
-            raise FrameNotFound(_name_object(task_model, str(e))) from None
-
-
-def _localise_once(loc, image, depth, trained_with_depth: bool):
-    from genlfd.frames_from_images import Localisation
-
-    if depth is None or not trained_with_depth:
-        return loc.localise(image)
-    kps = loc.detect(image)
-    if len(kps):
-        kf = loc.camera.keypoint_frames(np.asarray(kps.pixels), np.asarray(kps.angles_deg), depth_image=depth)
-        world = np.ascontiguousarray(kf[:, [0, 1, 3]])
+        if image is not None or depth is not None:
+            raise InvalidInput("this model uses known frames; it reads no image or depth")
+        found = core.given({str(n): [float(v) for v in pose][:3] for n, pose in known.items()})
     else:
-        world = np.zeros((0, 3))
-    res = loc._cpp.localise(kps, world)
-    poses = np.asarray(res.poses).reshape(-1, 3)
-    return Localisation(groups=np.asarray(res.groups, int), leads=np.asarray(res.leads, int), poses=poses,
-                        pixels=np.zeros((len(poses), 2)), seen=np.asarray(res.seen, bool),
-                        inliers=[np.asarray(i, int) for i in res.inliers],
-                        scene_keypoints=[np.asarray(i, int) for i in res.scene_keypoints], keypoints=kps)
+        if image is None:
+            raise InvalidInput("this model finds its frames in an image: give the new scene's image")
+        if depth is not None and not task_model.image.use_depth:
+            raise InvalidInput("this model was trained without depth images, so it places keypoints on the table "
+                               "plane; leave the depth out")
+        from genlfd.frames_from_images.candidates import check_image
 
-
-def _name_object(task_model: TaskModel, message: str) -> str:
-    """Add the frame label (and the known object, when the training folder named it) to a message."""
-    labels = [s.name for s in task_model.frames if s.kind == "group"]
-    return f"{message} [model frames: {', '.join(labels)}]"
+        found = core.locate(check_image(image, "image"), None if depth is None else np.asarray(depth, float))
+    return FoundFrames(np.asarray(found.poses).reshape(-1, 3), np.asarray(found.seen, bool), list(found.names))
 
 
 def reproduce(task_model: TaskModel, **kwargs) -> tuple:
     """Find the frames (see :func:`find_frames`) and regress the path; returns (path (T, 5), FoundFrames)."""
     found = find_frames(task_model, **kwargs)
-    return regress(task_model, task_model.task_parameters(found.poses)), found
+    return regress(task_model, found.poses), found
 
 
 def plan(task_model: TaskModel, observation) -> Plan:
@@ -440,7 +365,8 @@ def plan(task_model: TaskModel, observation) -> Plan:
     if task_model.source != "image":
         raise InvalidInput("this task model uses known frames; only an image task model plans from a camera "
                            "observation (train with --frames image)")
-    path, found = reproduce(task_model, image=observation.bgr, depth=observation.depth)
+    depth = observation.depth if task_model.image.use_depth else None
+    path, found = reproduce(task_model, image=observation.bgr, depth=depth)
     return Plan(path, found, yaw_period(task_model))
 
 
@@ -448,7 +374,7 @@ def plan_from_leads(task_model: TaskModel, lead_poses) -> Plan:
     """The same model with the lead frames' poses (P, 3) given (known frames, or an oracle)."""
     poses = np.asarray(lead_poses, float).reshape(-1, 3)
     found = FoundFrames(poses, np.ones(len(poses), bool), task_model.frame_names)
-    return Plan(regress(task_model, task_model.task_parameters(poses)), found, yaw_period(task_model))
+    return Plan(regress(task_model, poses), found, yaw_period(task_model))
 
 
 def yaw_period(task_model: TaskModel) -> Optional[float]:
@@ -470,7 +396,6 @@ def validate(folder, task_model: TaskModel) -> dict:
     if len(val) == 0:
         raise InvalidInput(f"{folder}: lists no validation demonstrations (task.json 'validation')")
     cols = _path_columns(val)
-    loc = task_model.localiser() if task_model.source == "image" else None
     rows = []
     for pos, index in enumerate(val.indices):
         truth = np.asarray(val.paths[pos], float)[:, cols]
@@ -483,7 +408,8 @@ def validate(folder, task_model: TaskModel) -> dict:
         else:
             depth = val.depth[pos] if val.depth is not None else None
             try:
-                path, found = reproduce(task_model, image=val.images[pos], depth=depth, localiser=loc)
+                path, found = reproduce(task_model, image=val.images[pos],
+                                        depth=depth if task_model.image.use_depth else None)
             except FrameNotFound as e:  # one scene without the object must not hide the others' figures
                 rows.append({"demo": int(index), "d_total": None, "d_start": None, "d_end": None,
                              "inferred": [], "not_found": str(e)})
@@ -501,5 +427,5 @@ def validate(folder, task_model: TaskModel) -> dict:
             "not_found": sum(1 for r in rows if r["d_total"] is None)}
 
 
-__all__ = ["FoundFrames", "Plan", "train", "reproduce", "regress", "find_frames", "localise", "validate", "plan",
+__all__ = ["FoundFrames", "Plan", "train", "reproduce", "regress", "find_frames", "validate", "plan",
            "plan_from_leads", "yaw_period"]

@@ -30,8 +30,8 @@ def _core_of(model, what: str):
     """The C++ TPGMM behind a genlfd.TPGMM (or a core passed directly)."""
     if isinstance(model, _genlfd.TPGMMCore):
         core = model
-    elif hasattr(model, "_core") and hasattr(model, "reproduce"):
-        core = model._core
+    elif hasattr(model, "core_") and hasattr(model, "reproduce"):
+        core = model.core_
         if core is None:
             raise NotFittedError(f"{what}: the TP-GMM is not fitted yet; call fit() or TPGMM.load() first")
     else:

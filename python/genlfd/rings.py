@@ -207,6 +207,12 @@ class RingTPGMM(Params):
             raise NotFittedError(f"RingTPGMM.{what}: this model is not fitted yet; call fit() or load() first")
         return self._core
 
+    @property
+    def core_(self):
+        """The fitted C++ model (``genlfd._genlfd.RingTPGMMCore``) for the bindings that take one;
+        None before ``fit``."""
+        return self._core
+
     # --- using the model ---------------------------------------------------------------------
     def reproduce(self, frames: Sequence[Frame], t=None, *, rings: bool = True):
         """TP-GMR with rings for new frame poses (or a demonstration's own frames).
@@ -258,10 +264,15 @@ class RingTPGMM(Params):
     @classmethod
     def load(cls, path) -> "RingTPGMM":
         """Read a file written by :meth:`save`; validated (raises ModelFormatError)."""
-        core = _genlfd.RingTPGMMCore.load(os.fspath(path))
+        return cls.from_core(_genlfd.RingTPGMMCore.load(os.fspath(path)))
+
+    @classmethod
+    def from_core(cls, core) -> "RingTPGMM":
+        """A RingTPGMM over a C++ ring model (its hyper-parameters read back from the core)."""
+        import json
+
         opts = core.model.options
         self = cls(**{k: opts[k] for k in _TPGMM_PARAMS})
-        import json
 
         section = json.loads(core.to_json())["rings"]
         self.classify_smoothing = section["classify_smoothing"]

@@ -2,115 +2,32 @@
 
 A :class:`TaskModel` is a fitted TP-GMM (or ring TP-GMM) together with how to find each of its
 frames in a new scene: ``known`` frames by name (a simulator's object poses) or ``image`` frames
-(lead frames of redundant-frame groups, found by a :class:`genlfd.Localiser`; optionally the hand
-frame). On disk it is one JSON file (``genlfd-task-model`` version 1, docs/task-model-format.md)
-holding the core's own model JSON, plus, for image frames, an NPZ file of the arrays the
-localiser needs. Both are written atomically and validated on load.
+(lead frames of redundant-frame groups, found again in the image; optionally the hand frame).
+It is the Python face of the C++ ``genlfd::TaskModel`` (genlfd/task_model.hpp), which does the
+localisation, the regression and the file: one file (docs/task-model-format.md, version 3),
+replaced by one rename, validated on load, read alike by a C++ controller. Version 1 and 2 files
+(JSON plus a ``.frames.npz``) still load, with a warning to run ``genlfd upgrade``.
 """
 
 from __future__ import annotations
 
-import hashlib
-import io
 import json
 import os
-import tempfile
-from dataclasses import dataclass, field
+import stat
+import warnings
 from pathlib import Path
-from typing import Any, Optional, Sequence
+from typing import Optional, Sequence
 
 import numpy as np
 
-from genlfd._atomic import atomic_write
+from genlfd import _genlfd
 from genlfd.errors import InvalidInput, ModelFormatError
+from genlfd.frame_spec import COLUMNS, YAW_COLUMNS, FrameSpec, ImageFrames
 
-FORMAT = "genlfd-task-model"
-VERSION = 2
-COLUMNS = ("t", "x", "y", "z", "g")
-#: A model that learnt the gripper's yaw also regresses (cos n yaw, sin n yaw): see
-#: :attr:`TaskModel.yaw_order`.
-YAW_COLUMNS = ("yaw_cos", "yaw_sin")
+FORMAT = _genlfd.vision.TASK_MODEL_FORMAT
+VERSION = _genlfd.vision.TASK_MODEL_VERSION
 SOURCES = ("known", "image")
 KINDS = ("tpgmm", "ring")
-
-
-@dataclass(frozen=True)
-class FrameSpec:
-    """How to find one model frame in a new scene, and how the model sees it.
-
-    Attributes
-    ----------
-    name : str
-        ``known``: the frame's name in the scene (e.g. ``"cube"``); ``image``: a label
-        (``"g3"`` for group 3, ``"hand"``).
-    kind : {"known", "group", "hand"}
-    oriented : bool
-        Whether the path's position is expressed in the frame's rotation. False: an
-        orientation-less frame, seen with world-aligned axes at its anchor.
-    group : int
-        ``kind == "group"``: the redundant-frame group whose lead this is (-1 otherwise).
-    anchor : (float, float)
-        Where the model frame's origin sits in the lead frame's local coordinates, metres
-        (:func:`genlfd.orientation_free_anchor`; zero for oriented frames). Learnt from the
-        demonstrations: the point of the object the path relates to whatever its turn.
-    """
-
-    name: str
-    kind: str
-    oriented: bool = True
-    group: int = -1
-    anchor: tuple = (0.0, 0.0)
-
-    def to_dict(self) -> dict:
-        d = {"name": self.name, "kind": self.kind, "oriented": bool(self.oriented),
-             "anchor": [float(v) for v in self.anchor]}
-        if self.kind == "group":
-            d["group"] = int(self.group)
-        return d
-
-    @classmethod
-    def from_dict(cls, d: Any, where: str) -> "FrameSpec":
-        if not isinstance(d, dict):
-            raise ModelFormatError(f"{where}: expected an object, got {type(d).__name__}")
-        name, kind = _get(d, "name", str, where), _get(d, "kind", str, where)
-        if kind not in ("known", "group", "hand"):
-            raise ModelFormatError(f"{where}.kind: expected 'known', 'group' or 'hand', got {kind!r}")
-        group = _get(d, "group", int, where) if kind == "group" else -1
-        anchor = d.get("anchor", [0.0, 0.0])  # version 1 files have none: the lead itself
-        if not (isinstance(anchor, list) and len(anchor) == 2 and all(_is_number(v) for v in anchor)):
-            raise ModelFormatError(f"{where}.anchor: expected 2 numbers (metres), got {anchor!r}")
-        return cls(name, kind, bool(_get(d, "oriented", bool, where)), group, tuple(float(v) for v in anchor))
-
-    def origin(self, pose) -> tuple:
-        """The model frame's (x, y, angle) for a lead pose (x, y metres, angle rad): the anchor
-        composed with the lead, and the lead's angle, or 0 for an orientation-less frame."""
-        x, y, a = (float(v) for v in pose)
-        c, s = np.cos(a), np.sin(a)
-        ax, ay = self.anchor
-        return (x + c * ax - s * ay, y + s * ax + c * ay, a if self.oriented else 0.0)
-
-
-@dataclass
-class ImageFrames:
-    """What finds the image frames again: the training frames, their groups and the camera.
-
-    Attributes
-    ----------
-    groups : FrameGroups
-        Groups of the training images' candidate frames (``groups.frames`` carries the frames,
-        descriptors and camera).
-    localiser_options : dict
-        Keyword arguments of :class:`genlfd.Localiser`.
-    rule : str
-        Grouping rule used.
-    use_depth : bool
-        Keypoints were placed at their measured depth (the folder had depth images).
-    """
-
-    groups: Any
-    localiser_options: dict = field(default_factory=dict)
-    rule: str = "tolerance"
-    use_depth: bool = False
 
 
 class TaskModel:
@@ -139,17 +56,31 @@ class TaskModel:
             raise InvalidInput(f"source must be one of {SOURCES}, got {source!r}")
         if source == "image" and image is None:
             raise InvalidInput("an image task model needs its ImageFrames")
+        if isinstance(yaw_order, bool) or not isinstance(yaw_order, (int, np.integer)) or yaw_order < 0:
+            raise InvalidInput(f"yaw_order must be a non-negative integer, got {yaw_order!r}")
+        if int(model.n_frames_) != len(frames):
+            raise InvalidInput(f"the model has {model.n_frames_} frames but {len(frames)} frame specifications")
         self.model = model
         self.frames = list(frames)
         self.source = source
         self.image = image
         self.info = dict(info or {})
         self.name = name
-        if isinstance(yaw_order, bool) or not isinstance(yaw_order, (int, np.integer)) or yaw_order < 0:
-            raise InvalidInput(f"yaw_order must be a non-negative integer, got {yaw_order!r}")
         self.yaw_order = int(yaw_order)
-        if int(model.n_frames_) != len(self.frames):
-            raise InvalidInput(f"the model has {model.n_frames_} frames but {len(self.frames)} frame specifications")
+        self._core = None
+
+    @property
+    def core(self):
+        """The C++ ``genlfd::TaskModel`` that locates, regresses and writes the file (built once;
+        the model, frames and image frames are not changed after training)."""
+        if self._core is None:
+            self._core = self._build_core()
+        return self._core
+
+    def _build_core(self):
+        image = self.image.to_core() if self.image is not None else None
+        return _genlfd.vision.TaskModel(self.model.core_, [f.to_core() for f in self.frames], self.yaw_order, image,
+                                        self.name, _info_json(self.info))
 
     @property
     def kind(self) -> str:
@@ -176,88 +107,58 @@ class TaskModel:
 
     @property
     def relevant_groups(self) -> list:
-        """Group ids of the image frames, in model frame order."""
+        """Group ids of the image frames, in model order."""
         return [f.group for f in self.frames if f.kind == "group"]
 
     # --- files -------------------------------------------------------------------------------
     def save(self, path) -> None:
-        """Write ``path`` (JSON) and, for image frames, ``path`` with suffix ``.npz``; atomically."""
+        """Write the one model file ``path``, replacing it by one rename (nothing half-written)."""
         path = Path(path)
-        if path.is_dir():
-            raise InvalidInput(f"{path} is a folder; give a model file name such as {path / 'model.json'}")
-        if not path.parent.exists():
-            raise InvalidInput(f"cannot write {path}: folder {path.parent} does not exist")
-        doc = {"format": FORMAT, "version": VERSION, "name": self.name, "columns": list(self.columns),
-               "yaw_order": self.yaw_order,
-               "frames": {"source": self.source, "list": [f.to_dict() for f in self.frames]},
-               "model": {"kind": self.kind, "json": _core_json(self.model, path.parent)},
-               "training": self.info}
-        if self.source == "image":
-            arrays, meta = _image_arrays(self.image)
-            buf = io.BytesIO()
-            np.savez_compressed(buf, **arrays)
-            data = buf.getvalue()
-            npz = _npz_path(path)
-            atomic_write(npz, data)
-            meta.update(arrays=npz.name, sha256=hashlib.sha256(data).hexdigest())
-            doc["image"] = meta
-        atomic_write(path, (json.dumps(doc, indent=1, allow_nan=False) + "\n").encode())
+        check_output(path)
+        core = self._build_core()  # with the current info
+        core.save(os.fspath(path))
 
     @classmethod
     def load(cls, path) -> "TaskModel":
-        """Read a task model; every problem raises ModelFormatError naming the file."""
+        """Read a task model; every problem raises ModelFormatError (or InvalidInput for a path
+        that is not a file) naming the file. Version 1-2 files load with a warning."""
         path = Path(path)
-        if not path.is_file():
-            raise InvalidInput(f"model file {path} does not exist (train one with 'genlfd train DIR -o {path}')")
         try:
-            doc = json.loads(path.read_text())
-        except (UnicodeDecodeError, json.JSONDecodeError) as e:
-            raise ModelFormatError(f"{path}: not a JSON task model ({e})") from None
-        if not isinstance(doc, dict):
-            raise ModelFormatError(f"{path}: top level must be a JSON object")
-        fmt = doc.get("format")
-        if fmt != FORMAT:
-            hint = " (a bare TP-GMM: load it with genlfd.TPGMM.load)" if fmt == "genlfd-tpgmm" else ""
-            raise ModelFormatError(f"{path}: format is {fmt!r}, expected {FORMAT!r}{hint}")
-        version = doc.get("version")
-        if not isinstance(version, int) or isinstance(version, bool) or version < 1:
-            raise ModelFormatError(f"{path}: version must be a positive integer, got {version!r}")
-        if version > VERSION:
-            raise ModelFormatError(f"{path}: version {version} is newer than this genlfd supports ({VERSION}); "
-                                   "upgrade genlfd")
-        where = str(path)
-        columns = _get(doc, "columns", list, where)
-        yaw_order = _get(doc, "yaw_order", int, where) if version >= 2 else 0
-        if not 0 <= yaw_order <= 12:
-            raise ModelFormatError(f"{where}.yaw_order: expected an integer 0-12, got {yaw_order}")
-        expected = list(COLUMNS + (YAW_COLUMNS if yaw_order else ()))
-        if columns != expected:
-            raise ModelFormatError(f"{where}.columns: expected {expected}, got {columns}")
-        frames_doc = _get(doc, "frames", dict, where)
-        source = _get(frames_doc, "source", str, where + ".frames")
-        if source not in SOURCES:
-            raise ModelFormatError(f"{where}.frames.source: expected one of {SOURCES}, got {source!r}")
-        specs = [FrameSpec.from_dict(d, f"{where}.frames.list[{i}]")
-                 for i, d in enumerate(_get(frames_doc, "list", list, where + ".frames"))]
-        if not specs:
-            raise ModelFormatError(f"{where}.frames.list: empty")
-        model_doc = _get(doc, "model", dict, where)
-        kind = _get(model_doc, "kind", str, where + ".model")
-        if kind not in KINDS:
-            raise ModelFormatError(f"{where}.model.kind: expected one of {KINDS}, got {kind!r}")
-        model = _load_core(kind, _get(model_doc, "json", dict, where + ".model"), path)
-        image = None
-        if source == "image":
-            image = _load_image(_get(doc, "image", dict, where), path, specs)
-        info = doc.get("training", {})
-        try:
-            return cls(model, specs, source, image, info if isinstance(info, dict) else {}, str(doc.get("name", "")),
-                       yaw_order=yaw_order)
-        except InvalidInput as e:
-            raise ModelFormatError(f"{path}: {e}") from None
+            st = path.stat()
+        except OSError:
+            raise InvalidInput(f"model file {path} does not exist (train one with 'genlfd train DIR -o {path}')") from None
+        if not stat.S_ISREG(st.st_mode):
+            raise InvalidInput(f"{path} is not a regular file (a folder, FIFO or device); give a model file")
+        with open(path, "rb") as f:
+            first = f.read(1)
+        if first == b"{":
+            from genlfd import _task_model_v2
+
+            parts = _task_model_v2.load(path)
+            warnings.warn(f"{path} is a version 1-2 task model (JSON + .frames.npz); rewrite it as one file with "
+                          f"'genlfd upgrade {path}'", UserWarning, stacklevel=2)
+            try:
+                return cls(**parts)
+            except InvalidInput as e:
+                raise ModelFormatError(f"{path}: {e}") from None
+        return cls.from_core(_genlfd.vision.TaskModel.load(os.fspath(path)))
+
+    @classmethod
+    def from_core(cls, core) -> "TaskModel":
+        """A TaskModel over a C++ ``genlfd::TaskModel``."""
+        from genlfd.rings import RingTPGMM
+        from genlfd.tpgmm import TPGMM
+
+        model = RingTPGMM.from_core(core.model) if core.ring else TPGMM.from_core(core.model)
+        image = ImageFrames.from_core(core.image) if core.image is not None else None
+        out = cls(model, [FrameSpec.from_core(f) for f in core.frames], "image" if image is not None else "known",
+                  image, json.loads(core.info_json), core.name, core.yaw_order)
+        out._core = core
+        return out
 
     def localiser(self):
-        """A :class:`genlfd.Localiser` for this model's image frames (its relevant groups)."""
+        """A :class:`genlfd.Localiser` for this model's image frames (its relevant groups), to
+        inspect matches; :meth:`core` ``.locate`` is what reproduces."""
         from genlfd.frames_from_images import Localiser
 
         if self.source != "image":
@@ -269,180 +170,39 @@ class TaskModel:
 
 
 def model_frames(specs: Sequence[FrameSpec], yaw_order: int, lead_poses) -> list:
-    """The core frames for lead poses (P, 3: x, y metres, angle rad), one per spec.
-
-    Position axes: the lead's rotation (oriented frames) or the world's (orientation-less, at the
-    anchor). Yaw axes, when ``yaw_order`` > 0: the lead's angle times ``yaw_order`` for every
-    frame (a grasp turns with its object even where the position does not).
-    """
-    from genlfd.frame import Frame
-
-    poses = np.asarray(lead_poses, float).reshape(-1, 3)
-    if len(poses) != len(specs):
-        raise InvalidInput(f"expected {len(specs)} frame poses, got {len(poses)}")
-    out = []
-    for spec, pose in zip(specs, poses):
-        x, y, a = spec.origin(pose)
-        if not yaw_order:
-            out.append(Frame.planar(x, y, a))
-            continue
-        A = np.zeros((4, 4))
-        A[:2, :2] = _rotation(a)
-        A[2:, 2:] = _rotation(yaw_order * pose[2])
-        out.append(Frame(A, np.array([x, y, 0.0, 0.0])))
-    return out
+    """The core frames for lead poses (P, 3: x, y metres, angle rad), one per spec
+    (``genlfd::task_parameters``): position axes rotated by the lead (oriented frames) or the
+    world's (orientation-less, at the anchor); yaw axes, when ``yaw_order`` > 0, by the lead's
+    angle times ``yaw_order`` for every frame."""
+    poses = np.ascontiguousarray(np.asarray(lead_poses, float).reshape(-1, 3))
+    return _genlfd.vision.task_parameters([s.to_core() for s in specs], int(yaw_order), poses)
 
 
 def model_layout(yaw_order: int):
     """The core DataLayout: (t, x, y, z, g), with (yaw_cos, yaw_sin) spatial too when the yaw is learnt."""
-    from genlfd.layout import DataLayout
-
-    if not yaw_order:
-        return DataLayout.planar(extra=("z", "g"))
-    return DataLayout(names=COLUMNS + YAW_COLUMNS, time="t", spatial=("x", "y") + YAW_COLUMNS)
+    return _genlfd.vision.TaskModel.layout(int(yaw_order))
 
 
-# --- helpers ---------------------------------------------------------------------------------
-def _rotation(a: float) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, -s], [s, c]])
+def check_output(path: Path) -> None:
+    """Refuse a model output path before any work: a folder, a missing folder, a name too long."""
+    path = Path(path)
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise InvalidInput(f"cannot write {path}: folder {parent} does not exist")
+    limit = os.pathconf(parent, "PC_NAME_MAX")
+    if len(os.fsencode(path.name)) + 24 > limit:  # + the temporary file's suffix (".tmp-" and 20 digits)
+        raise InvalidInput(f"cannot write {path}: the file name is {len(path.name)} characters, at most "
+                           f"{limit - 24} fit")
+    if str(path).endswith(os.sep) or path.is_dir():
+        raise InvalidInput(f"{path} is a folder; give a model file name such as {path / 'task.model'}")
 
 
-def _is_number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
-
-
-def _get(d: dict, key: str, kind: type, where: str):
-    if key not in d:
-        raise ModelFormatError(f"{where}: missing key {key!r}")
-    v = d[key]
-    ok = isinstance(v, kind) and not (kind is int and isinstance(v, bool))
-    if not ok:
-        raise ModelFormatError(f"{where}.{key}: expected {kind.__name__}, got {type(v).__name__}")
-    return v
-
-
-def _npz_path(path: Path) -> Path:
-    return path.with_name(path.stem + ".frames.npz")
-
-
-def _core_json(model, folder: Path) -> dict:
-    """The core's own model JSON (docs/model-format.md) as an object."""
-    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".core.json")
-    os.close(fd)
+def _info_json(info: dict) -> str:
     try:
-        model.save(tmp)
-        return json.loads(Path(tmp).read_text())
-    finally:
-        os.unlink(tmp)
+        return json.dumps(info, allow_nan=False)
+    except (TypeError, ValueError) as e:
+        raise InvalidInput(f"the training summary is not plain JSON ({e})") from None
 
 
-def _load_core(kind: str, doc: dict, path: Path):
-    from genlfd.rings import RingTPGMM
-    from genlfd.tpgmm import TPGMM
-
-    fd, tmp = tempfile.mkstemp(suffix=".core.json")
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(doc, f)
-        try:
-            return (RingTPGMM if kind == "ring" else TPGMM).load(tmp)
-        except ModelFormatError as e:
-            raise ModelFormatError(f"{path}: model.json: {str(e).replace(tmp, 'model')}") from None
-    finally:
-        os.unlink(tmp)
-
-
-def _image_arrays(image: ImageFrames):
-    g = image.groups
-    f = g.frames
-    cpp = f._cpp
-    arrays = {
-        "keypoint_index": np.asarray(cpp.keypoint_index, np.int32),
-        "pixels": f.pixels.astype(np.float64),
-        "angles_deg": f.keypoint_angles_deg.astype(np.float64),
-        "responses": f.responses.astype(np.float64),
-        "descriptors": np.stack([np.asarray(d) for d in f.descriptors]),
-        "positions": f.positions.astype(np.float64),
-        "angles": f.angles.astype(np.float64),
-        "matches_per_image": np.asarray(f.matches_per_image, np.int64),
-        "keypoints_per_image": np.asarray(f.keypoints_per_image, np.int64),
-        "group_of": g.group_of.astype(np.int32),
-        "leads": g.leads.astype(np.int64),
-        "member_counts": g.sizes.astype(np.int64),
-        "members": np.concatenate(g.members).astype(np.int64) if g.members else np.zeros(0, np.int64),
-        "offsets": np.concatenate(g.offsets) if g.offsets else np.zeros((0, 3)),
-        "offset_spread_m": np.concatenate(g.offset_spread_m) if g.offset_spread_m else np.zeros(0),
-    }
-    meta = {"camera": f.camera.to_dict(), "detector": f.detector, "max_keypoints": int(f.max_keypoints),
-            "z": float(f.z), "reference": int(cpp.reference), "rule": g.rule, "epsilon": float(g.epsilon),
-            "truncated": bool(g.truncated), "n_groups_found": int(g.n_groups_found),
-            "use_depth": bool(image.use_depth), "localiser": dict(image.localiser_options)}
-    return arrays, meta
-
-
-def _load_image(meta: dict, path: Path, specs: Sequence[FrameSpec]) -> ImageFrames:
-    from genlfd import _genlfd
-    from genlfd.camera import Camera
-    from genlfd.frames_from_images import CandidateFrames, FrameGroups
-
-    where = f"{path}.image"
-    name = _get(meta, "arrays", str, where)
-    npz = path.with_name(name)
-    if Path(name).name != name or not npz.is_file():
-        raise ModelFormatError(f"{where}.arrays: {npz} is missing (keep it beside {path.name})")
-    data = npz.read_bytes()
-    if hashlib.sha256(data).hexdigest() != _get(meta, "sha256", str, where):
-        raise ModelFormatError(f"{npz}: does not belong to {path.name} (checksum differs); retrain or copy both files")
-    try:
-        with np.load(io.BytesIO(data), allow_pickle=False) as z:
-            a = {k: z[k] for k in z.files}
-    except Exception as e:  # a corrupt NPZ raises zipfile/ValueError
-        raise ModelFormatError(f"{npz}: unreadable ({e})") from None
-    needed = ("keypoint_index", "pixels", "angles_deg", "responses", "descriptors", "positions", "angles",
-              "matches_per_image", "keypoints_per_image", "group_of", "leads", "member_counts", "members",
-              "offsets", "offset_spread_m")
-    missing = [k for k in needed if k not in a]
-    if missing:
-        raise ModelFormatError(f"{npz}: missing arrays {missing}")
-    camera = Camera.from_dict(_get(meta, "camera", dict, where), where=f"{where}.camera")
-    detector = _get(meta, "detector", str, where)
-    try:
-        M, n = a["keypoint_index"].shape
-        if a["pixels"].shape != (M, n, 2) or a["positions"].shape != (M, n, 2) or a["angles"].shape != (M, n):
-            raise ValueError("pixels/positions/angles do not match keypoint_index")
-        for k in ("pixels", "angles_deg", "responses", "positions", "angles", "offsets", "offset_spread_m"):
-            if not np.isfinite(a[k]).all():
-                raise ValueError(f"{k} holds non-finite values")
-        cpp = _genlfd.vision.restore_candidate_frames(
-            a["keypoint_index"].astype(np.int32), [np.ascontiguousarray(p) for p in a["pixels"]], a["angles_deg"],
-            a["responses"], [np.ascontiguousarray(d) for d in a["descriptors"]], a["matches_per_image"].tolist(),
-            a["keypoints_per_image"].tolist(), _get(meta, "reference", int, where), detector, camera.width,
-            camera.height)
-        counts = a["member_counts"].astype(int)
-        if counts.sum() != len(a["members"]) or len(a["offsets"]) != len(a["members"]):
-            raise ValueError("group members and offsets disagree")
-        cuts = np.cumsum(counts)[:-1]
-        members = [m.astype(int).tolist() for m in np.split(a["members"], cuts)]
-        gcpp = _genlfd.vision.restore_frame_groups(
-            members, a["leads"].astype(int).tolist(), a["group_of"].astype(np.int32),
-            [np.ascontiguousarray(o) for o in np.split(a["offsets"], cuts)],
-            [np.ascontiguousarray(s) for s in np.split(a["offset_spread_m"], cuts)],
-            _get(meta, "rule", str, where), float(meta.get("epsilon", 0.0)), bool(meta.get("truncated", False)),
-            int(meta.get("n_groups_found", len(counts))))
-    except (ValueError, TypeError, RuntimeError) as e:
-        raise ModelFormatError(f"{npz}: inconsistent image frames ({e})") from None
-    frames = CandidateFrames(cpp, camera, detector, int(meta.get("max_keypoints", 0)), float(_get(meta, "z", float, where)))
-    frames.positions = a["positions"]
-    frames.angles = a["angles"]
-    groups = FrameGroups(gcpp, frames)
-    for s in specs:
-        if s.kind == "group" and not 0 <= s.group < groups.n_groups:
-            raise ModelFormatError(f"{path}: frame {s.name!r} names group {s.group}, the file has {groups.n_groups}")
-    options = meta.get("localiser", {})
-    if not isinstance(options, dict):
-        raise ModelFormatError(f"{where}.localiser: expected an object")
-    return ImageFrames(groups, options, groups.rule, bool(meta.get("use_depth", False)))
-
-
-__all__ = ["TaskModel", "FrameSpec", "ImageFrames", "FORMAT", "VERSION", "COLUMNS", "YAW_COLUMNS", "model_frames", "model_layout"]
+__all__ = ["TaskModel", "FrameSpec", "ImageFrames", "FORMAT", "VERSION", "COLUMNS", "YAW_COLUMNS", "model_frames",
+           "model_layout", "check_output"]

@@ -183,6 +183,12 @@ class TPGMM(Params):
                                  f"TPGMM.load() first")
         return self._core
 
+    @property
+    def core_(self):
+        """The fitted C++ model (``genlfd._genlfd.TPGMMCore``) for the bindings that take one
+        (:class:`genlfd.SubsetReproducer`); None before ``fit``."""
+        return self._core
+
     # --- using the model -------------------------------------------------------------------
     def reproduce(self, frames: Sequence[Frame], t=None, order: Optional[str] = None):
         """TP-GMR for new frame poses.
@@ -234,7 +240,7 @@ class TPGMM(Params):
         genlfd.errors.ModelFormatError
             Missing/truncated/edited file or a newer format version.
         """
-        return cls._from_core(_genlfd.TPGMMCore.load(os.fspath(path)))
+        return cls.from_core(_genlfd.TPGMMCore.load(os.fspath(path)))
 
     @classmethod
     def from_parameters(cls, priors, means, covariances, layout: DataLayout, *, time_grid=None,
@@ -261,7 +267,8 @@ class TPGMM(Params):
         return model
 
     @classmethod
-    def _from_core(cls, core) -> "TPGMM":
+    def from_core(cls, core) -> "TPGMM":
+        """A TPGMM over a fitted C++ model (``genlfd._genlfd.TPGMMCore``)."""
         model = cls(**core.options)
         model._set_core(core)
         return model

@@ -95,35 +95,17 @@ def test_unknown_frame_name_is_a_typed_error(models):
         reproduce(tm, known={"object0": (0, 0, 0), "object1": (0.1, 0, 0), "cup": (0, 0, 0)})
 
 
-def test_model_of_another_format_or_newer_version(models, tmp_path, capsys):
-    bare = tmp_path / "bare.json"
-    TaskModel.load(models / "known.json").model.save(bare)  # a plain core TP-GMM file
-    with pytest.raises(ModelFormatError, match="genlfd-tpgmm"):
-        TaskModel.load(bare)
-    doc = json.loads((models / "known.json").read_text())
-    doc["version"] = 99
-    newer = tmp_path / "newer.json"
-    newer.write_text(json.dumps(doc))
-    with pytest.raises(ModelFormatError, match="newer than this genlfd supports"):
-        TaskModel.load(newer)
+def test_a_newer_model_is_one_line_on_the_command_line(models, tmp_path, capsys):
+    """The file's own damage cases are tests/python/test_task_model_file.py; here the CLI face."""
+    data = (models / "known.json").read_bytes()
+    (n,) = np.frombuffer(data[8:16], "<u8")
+    header = json.loads(data[16:16 + int(n)])
+    header["version"] = 99
+    text = json.dumps(header).encode()
+    newer = tmp_path / "newer.model"
+    newer.write_bytes(data[:8] + np.uint64(len(text)).tobytes() + text + data[16 + int(n):])
     msg = _one_line_error(capsys, ["reproduce", str(newer), "--frame", "object0=0,0,0"])
-    assert "ModelFormatError" in msg
-    broken = tmp_path / "broken.json"
-    broken.write_text((models / "known.json").read_text()[:-40])
-    with pytest.raises(ModelFormatError, match="not a JSON task model"):
-        TaskModel.load(broken)
-
-
-def test_image_model_with_a_foreign_npz_is_refused(models, tmp_path):
-    import shutil
-
-    shutil.copy(models / "image.json", tmp_path / "image.json")
-    np.savez(tmp_path / "image.frames.npz", x=np.zeros(3))
-    with pytest.raises(ModelFormatError, match="checksum"):
-        TaskModel.load(tmp_path / "image.json")
-    (tmp_path / "image.frames.npz").unlink()
-    with pytest.raises(ModelFormatError, match="missing"):
-        TaskModel.load(tmp_path / "image.json")
+    assert "ModelFormatError" in msg and "newer" in msg
 
 
 def test_folder_without_training_demonstrations(folder, tmp_path, capsys):

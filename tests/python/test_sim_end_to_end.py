@@ -17,7 +17,7 @@ from genlfd.sim import Scene, get_task
 from genlfd.sim.evaluation import FAILURES, evaluate, evaluation_poses, run_trial
 from genlfd.sim.executor import Executor
 from genlfd.sim.policy import CameraPolicy
-from genlfd.sim.run import run_demo, train
+from genlfd.sim.run import run_demo, train_contenders
 from genlfd.sim.teacher import record_demonstrations
 
 TASK = get_task("pick-and-place")
@@ -34,7 +34,7 @@ def scene():
 def trained(scene, tmp_path_factory):
     folder = tmp_path_factory.mktemp("sim") / "demos"
     record_demonstrations(TASK, folder, 5, seed=1, scene=scene)
-    return (folder, *train(folder, TASK, "image", seed=1))
+    return (folder, *train_contenders(folder, TASK, "image", seed=1))
 
 
 def test_image_model_chooses_the_cube_and_box_not_a_distractor(trained):
@@ -113,7 +113,7 @@ def test_demo_run_writes_the_report(tmp_path):
     summary = run_demo(tmp_path / "report", seed=1, n_scenes=2, show_progress=False)
     index = (tmp_path / "report" / "index.html").read_text()
     assert "demos/demo_5.png" in index and "tests/scene_1.png" in index
-    for rel in ("demos/demo_1.png", "tests/scene_0.png", "summary.json", "demonstrations/task.json", "model.json"):
+    for rel in ("demos/demo_1.png", "tests/scene_0.png", "summary.json", "demonstrations/task.json", "task.model"):
         assert (tmp_path / "report" / rel).is_file(), rel
     assert summary["frames"] == "image" and "oracle_success_rate" in summary
 
@@ -144,7 +144,7 @@ def test_a_third_covered_object_is_still_located_through_its_group(scene, traine
 def test_known_frames_are_read_from_the_scene_being_planned(scene, trained, tmp_path):
     """--frames known: the model is handed each test scene's own true poses (not the last scene's)."""
     folder = trained[0]
-    task_model, _, truth, contenders = train(folder, TASK, "known", seed=1)
+    task_model, _, truth, contenders = train_contenders(folder, TASK, "known", seed=1)
     result = evaluate(TASK, contenders, trials=2, seed=3, scene=scene, truth=truth, task_model=task_model)
     loc = result["model"]["localisation"]
     assert loc["median_m"] < 1e-6 and result["model"]["success_rate"] == 1.0

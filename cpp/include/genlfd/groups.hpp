@@ -19,6 +19,8 @@
 
 #include <Eigen/Core>
 
+#include "genlfd/pose.hpp"
+
 #include <vector>
 
 namespace genlfd::vision {
@@ -69,8 +71,7 @@ FrameGroups group_frames(const PlanarPoses& poses, const Eigen::VectorXd& respon
 /// Pose of frame @p member relative to frame @p lead in each demonstration, (M, 3): (dx, dy, dtheta).
 Eigen::MatrixX3d relative_poses(const PlanarPoses& poses, int lead, int member);
 
-/// Angle wrapped to (-pi, pi].
-double wrap_angle(double a);
+using genlfd::wrap_angle;  // pose.hpp
 
 /// Least-squares rigid motion taking points @p from to points @p to (2-D, Kabsch), using the
 /// indices @p use (at least 2 for a rotation). @return (x, y, theta): to ~ R(theta) from + (x, y).

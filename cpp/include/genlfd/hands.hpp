@@ -7,6 +7,7 @@
 /// angle; it then goes through the camera like a keypoint (Camera::keypoint_yaw with angle 0).
 
 #include <opencv2/core.hpp>
+#include "genlfd/camera.hpp"
 #include <optional>
 #include <vector>
 
@@ -73,5 +74,22 @@ private:
 
 /// The detection a hand frame is made from (the most confident), if any.
 std::optional<HandDetection> most_confident(const std::vector<HandDetection>& detections);
+
+/// Sizes of a hand on the work plane, metres. The defaults are the thesis's pixel thresholds
+/// (SkinHandParams) converted with the thesis camera's 0.364 mm per pixel.
+struct HandSizes {
+  static constexpr double kThesisMetresPerPixel = 0.00036369287121409516;
+  double hand_area_m2 = 15000 * kThesisMetresPerPixel * kThesisMetresPerPixel;  ///< smallest hand
+  double gap_depth_m = 10 * kThesisMetresPerPixel;  ///< deepest gap between fingers
+  double open_m = 5 * kThesisMetresPerPixel;        ///< speck removal kernel
+  double close_m = 15 * kThesisMetresPerPixel;      ///< finger-gap closing kernel
+};
+
+/// Thresholds for a camera that sees the table at another scale than the thesis camera (a
+/// simulator's 640 x 480 camera sees 1.7 mm per pixel, the thesis camera 0.36 mm): the pixel
+/// thresholds otherwise scale with the image size only. @p colour supplies the colour gates.
+/// @throws InvalidInput if the camera's scale on its work plane is not positive
+SkinHandParams skin_hand_params_for_camera(const Camera& camera, const HandSizes& sizes = {},
+                                           SkinHandParams colour = {});
 
 }  // namespace genlfd

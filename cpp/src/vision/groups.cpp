@@ -91,10 +91,6 @@ std::vector<std::vector<int>> components(int n, const PairStats& s, const std::v
 
 }  // namespace
 
-double wrap_angle(double a) {
-  a = std::remainder(a, 2.0 * kPi);  // in [-pi, pi]
-  return a <= -kPi ? a + 2.0 * kPi : a;
-}
 
 Eigen::Vector3d fit_rigid(const std::vector<Eigen::Vector2d>& from, const std::vector<Eigen::Vector2d>& to,
                           const std::vector<int>& use) {

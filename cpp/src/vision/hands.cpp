@@ -182,4 +182,17 @@ std::optional<HandDetection> most_confident(const std::vector<HandDetection>& de
   });
 }
 
+SkinHandParams skin_hand_params_for_camera(const Camera& camera, const HandSizes& sizes, SkinHandParams p) {
+  const double mpp = std::abs(camera.position().z() - camera.plane_z()) / camera.intrinsics().fx;
+  if (!(mpp > 0)) throw InvalidInput("camera scale on its work plane must be > 0 m/px, got " + std::to_string(mpp));
+  // detect() multiplies lengths by sqrt(ratio) and areas by ratio, ratio = image / thesis pixels.
+  const double ratio = static_cast<double>(camera.intrinsics().width) * camera.intrinsics().height / kReferencePixels;
+  const double root = std::sqrt(ratio);
+  p.min_area = sizes.hand_area_m2 / (mpp * mpp) / ratio;
+  p.min_defect_depth = sizes.gap_depth_m / mpp / root;
+  p.open_kernel = std::max(1, static_cast<int>(std::nearbyint(sizes.open_m / mpp / root)));
+  p.close_kernel = std::max(1, static_cast<int>(std::nearbyint(sizes.close_m / mpp / root)));
+  return p;
+}
+
 }  // namespace genlfd

@@ -60,7 +60,7 @@ def _case(P: int, repeats: int) -> dict:
 
 
 def run(args) -> dict:
-    from genlfd.cli._output import format_table
+    from genlfd.report.table import format_table
 
     if args.repeats < 1:
         raise SystemExit("--repeats must be at least 1")

@@ -73,7 +73,7 @@ def _case(n_frames: int, n_dims: int, repeats: int) -> dict:
 
 
 def run(args) -> dict:
-    from genlfd.cli._output import format_table
+    from genlfd.report.table import format_table
 
     _reexec_single_threaded()
     start = time.perf_counter()

@@ -13,7 +13,7 @@ rigid fits). The same for ORB and for SIFT on half-resolution images. Each figur
 The simulated workcell at its default camera size: an image task model trained by the ordinary
 pipeline (:func:`genlfd.pipeline.train`, ``frames="image"``) on five scripted demonstrations, and a
 new scene's image. ``sim_sift_ms`` is bare SIFT on that image, ``sim_localise_ms`` the model's
-whole localisation of its relevant groups there (:func:`genlfd.pipeline.localise`: detect, place
+whole localisation of its relevant groups there (``genlfd::TaskModel::locate``: detect, place
 the keypoints at their depth, match, fit), timed in alternation.
 
 Threads: OpenCV parallelises SIFT inside; ``--threads`` sets its pool (0 = OpenCV's default, all
@@ -115,7 +115,7 @@ def _sim_model(seed: int = 0):
     import numpy as np
 
     from genlfd.errors import FrameNotFound
-    from genlfd.pipeline import localise, train
+    from genlfd.pipeline import train
     from genlfd.sim.scene import Scene
     from genlfd.sim.tasks import get_task
     from genlfd.sim.teacher import record_demonstrations
@@ -130,7 +130,7 @@ def _sim_model(seed: int = 0):
             obs = scene.observe()
             bgr = np.ascontiguousarray(obs.rgb[:, :, ::-1])
             try:
-                localise(task_model, bgr, obs.depth)
+                task_model.core.locate(bgr, obs.depth)
             except FrameNotFound:
                 continue
             return task_model, bgr, obs.depth, (scene.width, scene.height)
@@ -138,12 +138,10 @@ def _sim_model(seed: int = 0):
 
 
 def _sim_rows(repeats: int, bare) -> dict:
-    from genlfd.pipeline import localise
-
     task_model, bgr, depth, (w, h) = _sim_model()
-    loc = task_model.localiser()
+    core = task_model.core
     rows = interleaved_ms({"sim_sift_ms": lambda: bare.detect(bgr),
-                           "sim_localise_ms": lambda: localise(task_model, bgr, depth, localiser=loc)}, repeats)
+                           "sim_localise_ms": lambda: core.locate(bgr, depth)}, repeats)
     rows["sim_size"] = f"{w}x{h}"
     rows["sim_groups"] = len(task_model.relevant_groups)
     return rows
@@ -151,7 +149,7 @@ def _sim_rows(repeats: int, bare) -> dict:
 
 def run(args) -> dict:
     from genlfd import _genlfd
-    from genlfd.cli._output import format_table
+    from genlfd.report.table import format_table
 
     repeats = max(5, int(args.repeats))
     _genlfd.vision.set_num_threads(int(args.threads))

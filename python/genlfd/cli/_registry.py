@@ -7,7 +7,7 @@ import importlib
 import pkgutil
 from types import ModuleType
 
-from genlfd.cli._output import emit_json
+from genlfd.report.table import emit_json
 
 
 def discover(package: ModuleType) -> dict[str, ModuleType]:

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from genlfd.cli._arguments import seed
-from genlfd.cli._output import format_table
+from genlfd._arguments import seed
+from genlfd.report.table import format_table
 
 
 def register(subparsers) -> None:

@@ -11,8 +11,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from genlfd.cli._arguments import seed
-from genlfd.cli._output import emit_json
+from genlfd._arguments import seed
+from genlfd.report.table import emit_json
 
 
 def register(subparsers) -> None:
@@ -43,7 +43,7 @@ def register(subparsers) -> None:
 
 def main(args: argparse.Namespace) -> int:
     from genlfd.errors import InvalidInput
-    from genlfd.sim.run import model_name, print_summary, run_evaluate
+    from genlfd.sim.run import model_name, print_evaluation_summary, run_evaluate
     from genlfd.sim.tasks import get_task
 
     get_task(args.task)  # an unknown name fails before anything is built
@@ -54,7 +54,7 @@ def main(args: argparse.Namespace) -> int:
                           model=args.model, frames=args.frames)
     print(f"{result['task']}: {result['n_trials']} new scenes, seed {result['seed']}, {model_name(result)} "
           f"on {result['n_demos']} demonstrations")
-    print_summary(result)
+    print_evaluation_summary(result)
     if args.json:
         emit_json(result)
     return 0

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from genlfd._atomic import atomic_write
-from genlfd.cli._output import format_table
+from genlfd.report.table import format_table
 
 
 def register(subparsers) -> None:

@@ -47,8 +47,6 @@ def path_csv(path) -> str:
 
 
 def main(args: argparse.Namespace) -> int:
-    import numpy as np
-
     from genlfd.errors import InvalidInput
     from genlfd.pipeline import reproduce
     from genlfd._atomic import atomic_write
@@ -67,18 +65,12 @@ def main(args: argparse.Namespace) -> int:
     model = TaskModel.load(args.model)
     image = depth = None
     if args.image is not None:
-        import cv2
+        from genlfd import _genlfd
 
-        if not args.image.is_file():
-            raise InvalidInput(f"image {args.image} does not exist")
-        image = cv2.imread(str(args.image), cv2.IMREAD_COLOR)
-        if image is None:
-            raise InvalidInput(f"{args.image}: not an image OpenCV can read")
+        # Decoded by the core, as a C++ controller decodes it (one decoder: the same pixels).
+        image = _genlfd.vision.read_image(str(args.image))
         if args.depth is not None:
-            try:
-                depth = np.load(args.depth, allow_pickle=False)
-            except (OSError, ValueError) as e:
-                raise InvalidInput(f"{args.depth}: not a .npy depth image ({e})") from None
+            depth = _genlfd.vision.read_depth(str(args.depth))
     if model.source == "known" and image is not None:
         raise InvalidInput(f"{args.model} uses known frames {model.frame_names}: give them with --frame NAME=x,y,angle")
     if model.source == "image" and known is not None:

@@ -11,7 +11,7 @@ import argparse
 import time
 from pathlib import Path
 
-from genlfd.cli._arguments import seed
+from genlfd._arguments import seed
 
 
 def register(subparsers) -> None:

@@ -11,8 +11,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from genlfd.cli._arguments import seed
-from genlfd.cli._output import emit_json, format_table
+from genlfd._arguments import seed
+from genlfd.report.table import emit_json, format_table
 
 
 def register(subparsers) -> None:
@@ -21,7 +21,7 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("train", help="train a task model on a demonstration folder",
                               description=__doc__.split("\n\n")[0])
     p.add_argument("folder", type=Path, help="demonstration folder (task.json + images + paths)")
-    p.add_argument("-o", "--output", type=Path, required=True, help="task model file to write (e.g. model.json)")
+    p.add_argument("-o", "--output", type=Path, required=True, help="task model file to write (e.g. task.model)")
     p.add_argument("--frames", choices=("image", "known"), default="image",
                    help="where frames come from: the demonstration images (default), or the known frames a "
                    "simulator recorded (for comparison)")
@@ -97,8 +97,10 @@ def print_summary(s: dict) -> None:
 
 def main(args: argparse.Namespace) -> int:
     from genlfd.pipeline import train
+    from genlfd.task_model import check_output
 
     k = parse_n_relevant(args.n_relevant)
+    check_output(args.output)  # before the work: a bad name must not cost a training run
     task_model, summary = train(args.folder, frames=args.frames, model=args.model, n_components=args.components,
                                 n_relevant=k, seed=args.seed, detector=args.detector,
                                 drop_inconsistent=not args.keep_inconsistent, min_group_size=args.min_group_size)

@@ -11,7 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from genlfd.cli._output import emit_json, format_table
+from genlfd.report.table import emit_json, format_table
 
 
 def register(subparsers) -> None:

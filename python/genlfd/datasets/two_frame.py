@@ -113,9 +113,9 @@ class SyntheticTask:
     @property
     def layout(self):
         """The :class:`genlfd.DataLayout` of the paths (x, y spatial; t, z, g pass through)."""
-        import genlfd
+        from genlfd.layout import DataLayout
 
-        return genlfd.DataLayout.planar(extra=self.layout_names[3:])
+        return DataLayout.planar(extra=self.layout_names[3:])
 
     @property
     def demonstrations(self) -> list:
@@ -250,16 +250,16 @@ def make_two_frame_task(
 
 def make_frames(A: np.ndarray, b: np.ndarray) -> list:
     """:class:`genlfd.Frame` objects from ``A`` (P, 2, 2) and ``b`` (P, 2)."""
-    import genlfd
+    from genlfd.frame import Frame
 
-    return [genlfd.Frame(A_p, b_p) for A_p, b_p in zip(A, b)]
+    return [Frame(A_p, b_p) for A_p, b_p in zip(A, b)]
 
 
 def make_demonstration(path: np.ndarray, A: np.ndarray, b: np.ndarray):
     """A :class:`genlfd.Demonstration` from a (T, D) path and its frames ``A`` (P, 2, 2), ``b`` (P, 2)."""
-    import genlfd
+    from genlfd.demonstration import Demonstration
 
-    return genlfd.Demonstration(path, make_frames(A, b))
+    return Demonstration(path, make_frames(A, b))
 
 
 def _pair(value, kind):

@@ -140,7 +140,8 @@ class DemonstrationSet:
         columns : sequence of str, default ``("t", "x", "y", "z", "g")``
             Path columns to keep, in this order (match the model's DataLayout).
         """
-        from genlfd import Demonstration, Frame
+        from genlfd.demonstration import Demonstration
+        from genlfd.frame import Frame
 
         if self.known_frames is None:
             raise InvalidInput(f"{self.name!r} has no known frames (a simulator records them); find frames in the "

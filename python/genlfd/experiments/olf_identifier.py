@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 
-from genlfd.cli._output import format_table
+from genlfd.report.table import format_table
 
 DESCRIPTION = "F1 of the OLF identifier over K x M x L, with and without smoothing (thesis Tables 4.1/4.2)"
 

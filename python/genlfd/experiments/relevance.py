@@ -40,7 +40,7 @@ METHODS = {
 
 
 def add_arguments(parser) -> None:
-    from genlfd.cli._arguments import seed
+    from genlfd._arguments import seed
 
     parser.add_argument("--runs", type=int, default=20, help="runs per P (default 20, as the thesis)")
     parser.add_argument("--frames", type=int, nargs="+", default=list(FRAME_COUNTS), metavar="P",
@@ -92,7 +92,7 @@ def run_one(n_frames: int, seed: int) -> dict:
 
 
 def run(args) -> dict:
-    from genlfd.cli._output import format_table
+    from genlfd.report.table import format_table
 
     if args.runs < 1:
         raise SystemExit("--runs must be at least 1")

@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from genlfd.cli._output import format_table
+from genlfd.report.table import format_table
 
 DESCRIPTION = "plain vs ring TP-GMM/R on the synthetic tasks: reachability, smoothness, efficiency (thesis Table 4.3)"
 

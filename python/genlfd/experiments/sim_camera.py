@@ -105,7 +105,7 @@ class _Counter:
 
         ids = sorted(g for gs in object_groups.values() for g in gs)
         self.all = Localiser(groups, ids)
-        used = np.array([tuple(u) for u in self.all._cpp.used_members], int).reshape(-1, 3)
+        used = self.all.used_members
         self.single = {g: Localiser(groups, [g]) for g in ids}
         self.rows = {g: np.flatnonzero(used[:, 1] == g) for g in ids}
         self.object_groups = object_groups
@@ -118,14 +118,14 @@ class _Counter:
             return {name: (0, 0) for name in self.object_groups}
         kf = scene.camera.keypoint_frames(np.asarray(kps.pixels), np.asarray(kps.angles_deg), depth_image=depth)
         world = np.ascontiguousarray(kf[:, [0, 1, 3]])
-        matches = np.asarray(self.all._cpp.match(kps))
+        matches = self.all.match(kps)
         pixels = np.asarray(kps.pixels).reshape(-1, 2)
         out = {}
         for name, gs in self.object_groups.items():
             found = wrong = 0
             for g in gs:
                 try:
-                    res = self.single[g]._cpp.estimate(matches[self.rows[g]], world)
+                    res = self.single[g].estimate(matches[self.rows[g]], world)
                 except FrameNotFound:
                     continue
                 hit = _under(seg, pixels[np.asarray(res.scene_keypoints[0], int)]) == scene.objects[name]
@@ -202,7 +202,7 @@ def _test(scene, task, counter, seed, n_test, distractors, fraction, found, cove
 
 
 def run(args) -> dict:
-    from genlfd.cli._output import format_table
+    from genlfd.report.table import format_table
     from genlfd.sim.scene import DEFAULT_IMAGE_SIZE, DEFAULT_TEXTURES
 
     sizes = [_size(s) for s in str(args.sizes).split(",") if s]

@@ -20,7 +20,7 @@ DESCRIPTION = "simulated workcell: frames chosen from the camera images over see
 
 
 def add_arguments(parser) -> None:
-    from genlfd.cli._arguments import seed
+    from genlfd._arguments import seed
 
     parser.add_argument("--runs", type=int, default=20, help="teach-and-train runs (default %(default)s)")
     parser.add_argument("--seed", type=seed, default=0, help="seed of the first run (default %(default)s)")
@@ -28,7 +28,7 @@ def add_arguments(parser) -> None:
 
 
 def run_one(task, seed: int, scene) -> dict:
-    from genlfd.sim.run import train
+    from genlfd.sim.run import train_contenders
     from genlfd.sim.teacher import record_demonstrations
 
     with tempfile.TemporaryDirectory(prefix="genlfd-sim-frames-") as tmp:
@@ -36,7 +36,7 @@ def run_one(task, seed: int, scene) -> dict:
         start = time.perf_counter()
         record_demonstrations(task, folder, 5, seed, scene=scene)
         taught = time.perf_counter()
-        task_model, summary, truth, _ = train(folder, task, "image", seed=seed)
+        task_model, summary, truth, _ = train_contenders(folder, task, "image", seed=seed)
         trained = time.perf_counter()
     owners = truth.describe()
     return {"seed": seed, "frames": {n: owners[n] for n in task_model.frame_names},
@@ -47,7 +47,7 @@ def run_one(task, seed: int, scene) -> dict:
 
 
 def run(args) -> dict:
-    from genlfd.cli._output import format_table
+    from genlfd.report.table import format_table
     from genlfd.sim.scene import Scene
     from genlfd.sim.tasks import get_task
 

@@ -20,7 +20,7 @@ def set_num_threads(n: int) -> None:
     _vision.set_num_threads(int(n))
 
 
-def _check_image(image: Any, what: str) -> np.ndarray:
+def check_image(image: Any, what: str) -> np.ndarray:
     arr = np.asarray(image)
     if arr.dtype != np.uint8:
         raise InvalidInput(f"{what} must be a uint8 image (as cv2.imread gives), got dtype {arr.dtype}")
@@ -35,7 +35,7 @@ def detect_keypoints(image: Any, detector: str = "sift", max_keypoints: int = 0)
     Returns an object with ``pixels`` (n, 2) 0-based (column, row), ``angles_deg`` (n) in
     OpenCV's sense, ``responses`` (n), ``sizes`` (n) and ``descriptors`` (n, D).
     """
-    return _vision.KeypointDetector(detector, int(max_keypoints)).detect(_check_image(image, "image"))
+    return _vision.KeypointDetector(detector, int(max_keypoints)).detect(check_image(image, "image"))
 
 
 class CandidateFrames:
@@ -120,7 +120,7 @@ class CandidateFrames:
         images = list(images)
         if len(images) < 2:
             raise InvalidInput(f"need at least 2 images to find frames present in all of them, got {len(images)}")
-        arrays = [_check_image(im, f"image {m}") for m, im in enumerate(images)]
+        arrays = [check_image(im, f"image {m}") for m, im in enumerate(images)]
         shapes = {a.shape[:2] for a in arrays}
         if len(shapes) > 1:
             raise InvalidInput(f"images have different sizes {sorted(shapes)}: use one camera at one resolution")
@@ -142,12 +142,22 @@ class CandidateFrames:
         return cls.from_images(ds.images, ds.camera, detector, **kwargs)
 
     @property
+    def core(self):
+        """The C++ ``genlfd::vision::CandidateFrames`` (for the task model and the localiser)."""
+        return self._cpp
+
+    @property
     def n_images(self) -> int:
         return int(self.pixels.shape[0])
 
     @property
     def n_frames(self) -> int:
         return int(self.pixels.shape[1])
+
+    @property
+    def keypoint_index(self) -> np.ndarray:
+        """(M, n) int: index of each frame's keypoint among its image's detected keypoints."""
+        return np.asarray(self._cpp.keypoint_index)
 
     @property
     def descriptors(self) -> list:

@@ -9,11 +9,6 @@ import numpy as np
 from genlfd.errors import InvalidInput
 
 
-def _rot(angle: np.ndarray) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
-
-
 class FrameGroups:
     """Groups of frames fixed to one rigid object; the lead represents each.
 
@@ -53,6 +48,11 @@ class FrameGroups:
         self.epsilon = float(cpp.epsilon)
         self.truncated = bool(cpp.truncated)
         self.n_groups_found = int(cpp.n_groups_found)
+
+    @property
+    def core(self):
+        """The C++ ``genlfd::vision::FrameGroups`` (for the task model and the localiser)."""
+        return self._cpp
 
     @property
     def n_groups(self) -> int:
@@ -96,12 +96,11 @@ class FrameGroups:
         M = self.frames.n_images
         if pts.shape[0] != M or pts.shape[-1] != 2 or pts.ndim not in (2, 3):
             raise InvalidInput(f"points must have shape ({M}, 2) or ({M}, T, 2), got {pts.shape}")
-        pose = self.lead_poses([group])[:, 0]
-        R = _rot(pose[:, 2])  # (M, 2, 2)
-        d = pts - (pose[:, None, :2] if pts.ndim == 3 else pose[:, :2])
-        if pts.ndim == 2:
-            return np.einsum("mji,mj->mi", R, d)
-        return np.einsum("mji,mtj->mti", R, d)
+        from genlfd.pose import Pose2
+
+        leads = [Pose2(*p).inverse() for p in self.lead_poses([group])[:, 0]]
+        local = [lead.transform(np.ascontiguousarray(p.reshape(-1, 2))) for lead, p in zip(leads, pts)]
+        return np.stack(local).reshape(pts.shape)
 
     def task_parameters(self, groups: Optional[Iterable[int]] = None) -> list:
         """The leads as :class:`genlfd.Frame` task parameters: a list (M) of lists (G) of frames."""

@@ -8,7 +8,7 @@ from typing import Any, Iterable, Optional
 import numpy as np
 
 from genlfd import _genlfd
-from genlfd.frames_from_images.candidates import _check_image
+from genlfd.frames_from_images.candidates import check_image
 from genlfd.errors import InvalidInput
 
 _vision = _genlfd.vision
@@ -100,14 +100,25 @@ class Localiser:
 
     def detect(self, image: Any):
         """Keypoints of ``image`` with the demonstrations' detector."""
-        arr = _check_image(image, "image")
+        arr = check_image(image, "image")
         h, w = arr.shape[:2]
         if (w, h) != (self.camera.width, self.camera.height):
             raise InvalidInput(f"image is {w}x{h} px but the camera is {self.camera.width}x{self.camera.height} px")
         return self._detector.detect(arr)
 
-    def localise(self, image: Any, keypoints=None) -> Localisation:
+    def localise(self, image: Any, keypoints=None, world: Optional[np.ndarray] = None) -> Localisation:
         """Poses of the lead frames in ``image`` ((H, W) or (H, W, 3) uint8).
+
+        Parameters
+        ----------
+        image : ndarray
+            The new scene, of the camera's size.
+        keypoints : optional
+            Its keypoints, already detected with :meth:`detect` (default: detected here).
+        world : ndarray (n, 3), optional
+            World x, y (metres) and yaw (radians) of every keypoint, e.g. from a depth image
+            (``camera.keypoint_frames(..., depth_image=depth)[:, [0, 1, 3]]``); default: the
+            keypoints mapped onto the plane of the training frames (``groups.frames.z``).
 
         Raises
         ------
@@ -115,17 +126,43 @@ class Localiser:
             No member of a group is visible; the message names the group, its lead and where it
             was in the demonstrations.
         InvalidInput
-            Empty image, wrong size or dtype.
+            Empty image, wrong size or dtype; ``world`` not of one row per keypoint.
         """
         kps = self.detect(image) if keypoints is None else keypoints
-        n = len(kps)
-        if n:
-            kf = self.camera.keypoint_frames(np.asarray(kps.pixels), np.asarray(kps.angles_deg),
-                                             z=self.groups.frames.z)
-            world = np.ascontiguousarray(kf[:, [0, 1, 3]])
-        else:
-            world = np.zeros((0, 3))
-        res = self._cpp.localise(kps, world)
+        world = self._world(kps) if world is None else np.ascontiguousarray(world, dtype=float)
+        return self._localisation(self._cpp.localise(kps, world), kps)
+
+    # --- the two steps of :meth:`localise`, for callers that match once and fit groups apart ---
+    @property
+    def used_members(self) -> np.ndarray:
+        """(n_used, 3) int: frame id, group id and index within its group of every member matched."""
+        return np.array([tuple(u) for u in self._cpp.used_members], dtype=int).reshape(-1, 3)
+
+    def match(self, keypoints) -> np.ndarray:
+        """Scene keypoint index matched to each used member (:attr:`used_members` order), -1 where
+        none."""
+        return np.asarray(self._cpp.match(keypoints))
+
+    def estimate(self, matches, world: np.ndarray, keypoints=None) -> Localisation:
+        """The lead poses from :meth:`match`'s output (or a subset of it for a Localiser of fewer
+        groups) and the keypoints' world poses ``world`` (n, 3): x, y (metres), yaw (radians).
+
+        Raises
+        ------
+        FrameNotFound
+            As :meth:`localise`.
+        """
+        res = self._cpp.estimate(np.ascontiguousarray(matches), np.ascontiguousarray(world, dtype=float))
+        return self._localisation(res, keypoints)
+
+    def _world(self, kps) -> np.ndarray:
+        """World x, y, yaw (n, 3) of keypoints on the plane of the training frames."""
+        if not len(kps):
+            return np.zeros((0, 3))
+        kf = self.camera.keypoint_frames(np.asarray(kps.pixels), np.asarray(kps.angles_deg), z=self.groups.frames.z)
+        return np.ascontiguousarray(kf[:, [0, 1, 3]])
+
+    def _localisation(self, res, kps) -> Localisation:
         poses = np.asarray(res.poses).reshape(-1, 3)
         z = np.full((poses.shape[0], 1), self.groups.frames.z)
         pixels = self.camera.world_to_pixel(np.hstack([poses[:, :2], z])) if len(poses) else np.zeros((0, 2))

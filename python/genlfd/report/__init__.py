@@ -1,1 +1,1 @@
-"""Reports: plots (PNG, drawn with OpenCV) and tables of results."""
+"""Reports: plots (PNG, drawn with OpenCV), text tables of results, and the simulated run's report folder."""

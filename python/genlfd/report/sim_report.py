@@ -16,6 +16,8 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from genlfd.errors import InvalidInput
+
 # BGR colours (images are converted from RGB before drawing).
 _OPEN, _CLOSED = (230, 160, 40), (40, 40, 230)
 _TRUTH = (200, 200, 200)
@@ -81,7 +83,8 @@ def _caption(bgr: np.ndarray, text: str, colour=(255, 255, 255)) -> None:
 
 
 def write_sim_report(folder, camera, demos: Sequence[dict], trials: Sequence, summary: dict,
-                     task_model=None, title: str = "genlfd: simulated pick-and-place") -> Path:
+                     train_frames: Optional[Sequence[Sequence]] = None,
+                     title: str = "genlfd: simulated pick-and-place") -> Path:
     """Write the report folder and return the path of its ``index.html``.
 
     Parameters
@@ -90,20 +93,14 @@ def write_sim_report(folder, camera, demos: Sequence[dict], trials: Sequence, su
     trials : list of evaluation TrialOutcome (with ``image`` kept)
     summary : dict
         The figures printed by the run (success rates, failures, metrics); also saved as JSON.
-    task_model : TaskModel, optional
-        Draws the frames it found in each training image over the demonstrations.
+    train_frames : list (one per demonstration) of lists of frames, optional
+        Frames drawn over each demonstration (the model's frames found in its image:
+        :func:`genlfd.sim.frames.training_frames`); each has ``name``, ``x``, ``y``, ``z``,
+        ``angle`` and optionally ``oriented``, ``seen``, ``lead``.
     """
-    from genlfd.pipeline import FoundFrames
-    from genlfd.sim.frames import located_frames
-
-    train_frames = [[] for _ in demos]
-    if task_model is not None and task_model.source == "image":
-        groups = [s.group for s in task_model.frames]
-        if all(s.kind == "group" for s in task_model.frames):
-            leads = task_model.image.groups.lead_poses(groups)
-            for m in range(len(leads) if len(leads) == len(demos) else 0):  # one image per demonstration
-                train_frames[m] = located_frames(task_model, FoundFrames(leads[m], np.ones(len(groups), bool)),
-                                                 demos[m].get("observation"))
+    train_frames = [list(f) for f in train_frames] if train_frames is not None else [[] for _ in demos]
+    if len(train_frames) != len(demos):
+        raise InvalidInput(f"train_frames: expected one list per demonstration ({len(demos)}), got {len(train_frames)}")
     folder = Path(folder)
     (folder / "demos").mkdir(parents=True, exist_ok=True)
     (folder / "tests").mkdir(parents=True, exist_ok=True)

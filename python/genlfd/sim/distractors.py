@@ -9,7 +9,7 @@ For partial-occlusion tests, :func:`card_geometry` sizes a thin card that hides 
 of an object's top face from one side (:meth:`Scene.cover` lays it there).
 
 Footprints are rectangles on the table: centre x, y and yaw from an
-:class:`~genlfd.sim.scene.ObjectPose`, half extents from the object's size.
+:class:`~genlfd.sim.workcell.ObjectPose`, half extents from the object's size.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from typing import Mapping
 import numpy as np
 
 from genlfd.errors import InvalidInput
-from genlfd.sim.scene import BOX_INNER, BOX_WALL, CAMERA_EYE, CAMERA_FOV_DEG, CUBE_SIZE, ObjectPose
+from genlfd.sim.workcell import BOX_INNER, BOX_WALL, CAMERA_EYE, CAMERA_FOV_DEG, CUBE_SIZE, ObjectPose
 
 # Size (x, y, z) in metres of each distractor body; at most 3 cm tall, so the arm, which carries
 # the cube 10 cm over everything but its own take-off, passes above them.

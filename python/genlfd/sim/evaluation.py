@@ -16,6 +16,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from genlfd.errors import FrameNotFound, InvalidInput
+from genlfd.pose import Pose2
 from genlfd.sim.executor import ExecutionResult, Executor, executable_yaw
 from genlfd.sim.frames import angle_error, located_frames
 from genlfd.sim.scene import BOX_INNER, Scene
@@ -61,9 +62,9 @@ def path_metrics(path: np.ndarray, truth: np.ndarray, poses: dict, task: Task) -
     xy, true_xy = path[:, 1:3], truth[:, 1:3]
     g = grasp_index(path)
     pick, place = poses[task.pick], poses[task.place]
-    length = float(np.linalg.norm(np.diff(xy, axis=0), axis=1).sum())
     return {
-        "efficiency": metrics.efficiency(xy) if length > 0 else float("nan"),
+        # a path that does not move has no efficiency (the core refuses it): NaN, not a score
+        "efficiency": metrics.efficiency(xy) if metrics.path_length(xy) > 0 else float("nan"),
         "d_start": metrics.d_start(xy, true_xy),
         "d_end": metrics.d_end(xy, true_xy),
         "d_total": metrics.d_total(xy, true_xy),
@@ -125,7 +126,7 @@ def run_trial(scene: Scene, task: Task, decide: Callable, executor: Executor, po
         out.failure, out.detail = "grasp_lost", f"the {task.pick} left the fingers before the gripper opened"
     else:
         place = poses[task.place]
-        off = np.abs(_rotate(path[-1, 1:3] - (place.x, place.y), -place.yaw))
+        off = np.abs(Pose2(place.x, place.y, place.yaw).inverse() * path[-1, 1:3])
         if off.max() > BOX_INNER / 2:
             out.failure, out.detail = "path_misses_target", f"dropped outside the {task.place}"
         else:
@@ -143,11 +144,6 @@ def _blame_frames(out: TrialOutcome, truth, failed_frame) -> None:
         out.failure = "wrong_frame"
         out.detail = (f"frame {failed_frame['frame']!r} found {failed_frame['position_m'] * 1000:.0f} mm from its "
                       f"place on the {failed_frame['object']} ({out.detail})")
-
-
-def _rotate(v, angle):
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
 
 
 def evaluate(task: Task, contenders: dict, trials: int = 100, seed: int = 0, *, scene: Optional[Scene] = None,

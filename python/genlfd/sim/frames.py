@@ -58,6 +58,25 @@ def located_frames(task_model, found, observation=None) -> list[LocatedFrame]:
     return out
 
 
+def training_frames(task_model, demos) -> list[list[LocatedFrame]]:
+    """Per training demonstration, the model frames training found in its image (for the report);
+    empty lists unless the model found its frames in images, all as groups, one image per
+    demonstration. ``demos`` as the teacher returns them (dicts, with ``observation`` if kept)."""
+    from genlfd.pipeline import FoundFrames
+
+    out = [[] for _ in demos]
+    if task_model is None or task_model.source != "image":
+        return out
+    if not all(s.kind == "group" for s in task_model.frames):
+        return out
+    groups = [s.group for s in task_model.frames]
+    leads = task_model.image.groups.lead_poses(groups)
+    for m in range(len(leads) if len(leads) == len(demos) else 0):  # one image per demonstration
+        out[m] = located_frames(task_model, FoundFrames(leads[m], np.ones(len(groups), bool)),
+                                demos[m].get("observation"))
+    return out
+
+
 def _surface_height(observation, x: float, y: float, guess: float = 0.05) -> float:
     """Height of the surface the camera sees at world (x, y): one fixed-point step from a guess
     (the pixel of (x, y, guess), its depth back to the world), good to a millimetre on flat tops."""
@@ -89,4 +108,4 @@ def angle_error(a, b, symmetry: float = 2 * math.pi) -> np.ndarray:
     return np.abs(d)
 
 
-__all__ = ["LocatedFrame", "located_frames", "gripper_yaw", "angle_error"]
+__all__ = ["LocatedFrame", "located_frames", "training_frames", "gripper_yaw", "angle_error"]

@@ -23,8 +23,8 @@ N_DEMOS = 5
 FRAME_SOURCES = ("image", "known")
 
 
-def train(folder, task, frames: str = "image", n_components: int = DEFAULT_COMPONENTS, seed: int = 0,
-          model: str = "tpgmm"):
+def train_contenders(folder, task, frames: str = "image", n_components: int = DEFAULT_COMPONENTS, seed: int = 0,
+                      model: str = "tpgmm"):
     """Train on a recorded folder with the ordinary pipeline; returns the task model, its training
     summary, the frames' ground truth (for scoring) and the contenders to evaluate.
 
@@ -33,13 +33,13 @@ def train(folder, task, frames: str = "image", n_components: int = DEFAULT_COMPO
     fixed-path baseline. ``frames="known"``: the model is given the task objects' true poses.
     """
     from genlfd.demos import load_demonstrations
-    from genlfd.pipeline import train as train_task
+    from genlfd.pipeline import train
     from genlfd.sim.policy import CameraPolicy, FixedPathPolicy, LeadPosePolicy
     from genlfd.sim.scoring import FrameTruth
 
     if frames not in FRAME_SOURCES:
         raise InvalidInput(f"frames must be one of {FRAME_SOURCES}, got {frames!r}")
-    task_model, summary = train_task(folder, frames=frames, model=model, n_components=n_components, seed=seed)
+    task_model, summary = train(folder, frames=frames, model=model, n_components=n_components, seed=seed)
     truth = FrameTruth(task, task_model, folder)
     ds = load_demonstrations(folder).training_set()
     baseline = FixedPathPolicy(ds.paths)
@@ -108,7 +108,7 @@ def run_evaluate(task_name: str, trials: int, seed: int, demos_folder=None, n_de
             bar.set_stage("teaching")
             record_demonstrations(task, demos_folder, n_demos, seed, scene=scene, progress=lambda d, n: bar.advance(1))
         bar.set_stage("training")
-        task_model, summary, truth, contenders = train(demos_folder, task, frames, n_components, seed, model)
+        task_model, summary, truth, contenders = train_contenders(demos_folder, task, frames, n_components, seed, model)
         bar.advance(1, "testing")
         result = evaluate(task, contenders, trials, seed, scene=scene, truth=truth, task_model=task_model,
                           progress=lambda: bar.advance(1))
@@ -128,6 +128,7 @@ def run_demo(output, seed: int = 0, n_demos: int = N_DEMOS, n_scenes: int = 20, 
              frames: str = "image") -> dict:
     """Record demonstrations, train, test on new scenes, write the report folder; return the figures."""
     from genlfd.report.sim_report import write_sim_report
+    from genlfd.sim.frames import training_frames
 
     start = time.perf_counter()
     task = get_task(task_name)
@@ -140,16 +141,17 @@ def run_demo(output, seed: int = 0, n_demos: int = N_DEMOS, n_scenes: int = 20, 
         demos = record_demonstrations(task, demo_folder, n_demos, seed, scene=scene, progress=lambda d, n: bar.advance(1),
                                       overwrite=True)
         bar.set_stage("training")
-        task_model, summary, truth, contenders = train(demo_folder, task, frames, n_components, seed, model)
-        task_model.save(output / "model.json")
+        task_model, summary, truth, contenders = train_contenders(demo_folder, task, frames, n_components, seed, model)
+        task_model.save(output / "task.model")
         bar.advance(2, f"testing on {n_scenes} new scenes")
         result = evaluate(task, contenders, n_scenes, seed, scene=scene, truth=truth, task_model=task_model,
                           progress=lambda: bar.advance(1), keep_images=True)
         bar.set_stage("writing the report")
         out = figures(result, summary, truth)
         out.update(task=task.name, seed=int(seed), n_demos=len(demos), n_components=int(n_components), model=model,
-                   demonstrations=str(demo_folder), model_file=str(output / "model.json"), frames=frames)
-        index = write_sim_report(output, scene.camera, demos, result["model"]["trials"], out, task_model=task_model)
+                   demonstrations=str(demo_folder), model_file=str(output / "task.model"), frames=frames)
+        index = write_sim_report(output, scene.camera, demos, result["model"]["trials"], out,
+                                 train_frames=training_frames(task_model, demos))
         bar.advance(2, "done")
     finally:
         bar.close()
@@ -212,9 +214,9 @@ def localisation_line(result: dict) -> str:
             f"grasp yaw error median {loc['grasp_yaw_median_deg']:.2f} deg")
 
 
-def print_summary(result: dict) -> None:
+def print_evaluation_summary(result: dict) -> None:
     """The figures of an evaluation or demo as the CLI prints them."""
-    from genlfd.cli._output import format_table
+    from genlfd.report.table import format_table
 
     print(frames_line(result))
     print(success_line(result))
@@ -232,7 +234,7 @@ def print_demo_summary(summary: dict) -> None:
     """The demo's figures: success rate beside the oracle and baseline, failures, path metrics, the report."""
     print(f"{summary['task']}: trained {model_name(summary)} on {summary['n_demos']} demonstrations, "
           f"tested in {summary['n_trials']} new scenes (seed {summary['seed']})")
-    print_summary(summary)
+    print_evaluation_summary(summary)
     print()
     print(f"report: {summary['report']}  (demonstrations in {summary['demonstrations']}, model {summary['model_file']}); "
           f"{summary['wall_time_s']:.1f} s")
@@ -240,7 +242,7 @@ def print_demo_summary(summary: dict) -> None:
 
 def metrics_table(metrics: dict) -> str:
     """Path metrics as a table: distances in millimetres, efficiency as a ratio."""
-    from genlfd.cli._output import format_table
+    from genlfd.report.table import format_table
 
     notes = {
         "d_start": "first point to the true pre-grasp point (x-y)", "d_end": "last point to the true drop point (x-y)",

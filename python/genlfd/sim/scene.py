@@ -12,35 +12,25 @@ import contextlib
 import math
 import os
 import sys
-from dataclasses import dataclass
 
 import numpy as np
 
 from genlfd.errors import GenlfdError, InvalidInput
-from genlfd.sim import assets
 from genlfd.observation import Observation
+from genlfd.sim import assets
 from genlfd.sim.camera import depth_buffer_to_metres, opengl_to_camera
+from genlfd.sim.distractors import DISTRACTORS, card_geometry, half_extents
+# The workcell's geometry, here too for the modules that import it from the scene.
+from genlfd.sim.workcell import (BOX_FLOOR, BOX_HEIGHT, BOX_INNER, BOX_WALL, CAMERA_EYE, CAMERA_FAR,  # noqa: F401
+                                 CAMERA_FOV_DEG, CAMERA_NEAR, CAMERA_TARGET, CAMERA_UP, CUBE_MASS, CUBE_SIZE,
+                                 ObjectPose)
 
 TIME_STEP = 1.0 / 240.0
 SOLVER_ITERATIONS = 50
 
-CUBE_SIZE = 0.05
-CUBE_MASS = 0.1
-BOX_INNER = 0.14  # inner footprint side, metres
-BOX_WALL = 0.01
-BOX_HEIGHT = 0.07  # wall height above the table
-BOX_FLOOR = 0.01
-
 CONTACT_FRICTION = 1.0
 SPINNING_FRICTION = 0.002
 
-# Overhead camera (metres, degrees).
-CAMERA_EYE = (0.45, 0.0, 1.0)
-CAMERA_TARGET = (0.45, 0.0, 0.0)
-CAMERA_UP = (1.0, 0.0, 0.0)
-CAMERA_FOV_DEG = 45.0
-CAMERA_NEAR = 0.1
-CAMERA_FAR = 2.0
 # Image size and texture variant chosen by ``genlfd experiment sim-camera`` (docs/simulator.md):
 # the cheapest setting at which every task object keeps its matched keypoint frames with margin.
 # Over 3 training seeds x 50 test scenes: >= 13 frames found per object, >= 4 with a third of its
@@ -81,15 +71,6 @@ def _quiet_stdout():
             pass
         os.dup2(saved, 1)
         os.close(saved)
-
-
-@dataclass(frozen=True)
-class ObjectPose:
-    """Planar pose of an object on the table: centre x, y (metres) and yaw (radians)."""
-
-    x: float
-    y: float
-    yaw: float
 
 
 class Scene:
@@ -250,8 +231,6 @@ class Scene:
 
     def _make_distractors(self) -> dict[str, int]:
         """One static, textured body per distractor, its origin on the table under its centre."""
-        from genlfd.sim.distractors import DISTRACTORS
-
         c = self.client
         bodies = {}
         for name, size in DISTRACTORS.items():
@@ -338,8 +317,6 @@ class Scene:
         InvalidInput
             Unknown object, fraction outside (0, 1], non-finite side.
         """
-        from genlfd.sim.distractors import card_geometry, half_extents
-
         c = self.client
         top = self.object_top_height(name)
         (cx, cy), (depth, width) = card_geometry(*half_extents(name), float(fraction), float(side))
@@ -372,8 +349,6 @@ class Scene:
     def object_top_height(self, name: str) -> float:
         """Height of the object's top face (cube, distractors) or rim (box) above the table when
         upright, metres."""
-        from genlfd.sim.distractors import DISTRACTORS
-
         self._body(name)
         if name in DISTRACTORS:
             return DISTRACTORS[name][2]

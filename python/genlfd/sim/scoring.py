@@ -10,12 +10,12 @@ localisation error of a found lead, and whether a distractor was chosen as relev
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
 
+from genlfd.pose import Pose2
 from genlfd.sim.frames import angle_error
 
 RIGID_SPREAD = 0.005  # metres: a lead moves with an object when its offset there varies less
@@ -31,10 +31,6 @@ class FrameOwner:
     name: str
     object: Optional[str]
     offset: tuple
-
-
-def _rot(a):
-    return np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
 
 
 class FrameTruth:
@@ -76,7 +72,8 @@ class FrameTruth:
             if obj not in known:
                 continue
             o = np.asarray(known[obj], float)  # (M, 4) x, y, z, yaw
-            local = np.stack([_rot(o[m, 3]).T @ (lead[m, :2] - o[m, :2]) for m in range(len(o))])
+            local = np.stack([(Pose2(o[m, 0], o[m, 1], o[m, 3]).inverse() * Pose2(*lead[m])).translation
+                              for m in range(len(o))])
             spread = float(np.sqrt(((local - local.mean(0)) ** 2).sum(1).mean()))
             if best is None or spread < best[0]:
                 da = float(np.angle(np.mean(np.exp(1j * (lead[:, 2] - o[:, 3])))))
@@ -103,9 +100,7 @@ class FrameTruth:
                 out[p] = o.offset
             elif o.object is not None:
                 pos, yaw = scene.object_pose(o.object)
-                dx, dy, da = o.offset
-                xy = pos[:2] + _rot(yaw) @ np.array([dx, dy])
-                out[p] = (xy[0], xy[1], math.remainder(yaw + da, 2 * math.pi))
+                out[p] = (Pose2(pos[0], pos[1], yaw) * Pose2(*o.offset)).vector()
         return out
 
     def localisation(self, found_poses: np.ndarray, scene) -> list[dict]:

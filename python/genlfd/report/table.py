@@ -1,4 +1,4 @@
-"""Readable tables and the one-JSON-object-last convention shared by bench and experiment."""
+"""Readable tables and the one-JSON-object-last convention shared by the commands, bench and experiment."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Argument types shared by the commands: each refuses a bad value by name before any work."""
+"""Argument types shared by the commands, bench and experiment: each refuses a bad value by name before any work."""
 
 from __future__ import annotations
 

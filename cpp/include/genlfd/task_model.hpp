@@ -1,0 +1,187 @@
+#pragma once
+/// @file task_model.hpp
+/// What `genlfd train` learnt, as a controller uses it: a camera image in, a path out.
+///
+/// A TaskModel is a fitted TP-GMM (or ring TP-GMM) plus how to find each of its frames in a new
+/// scene. Frames come from a simulator or another sensor by name (`known` models), or from the
+/// image (`image` models): the lead frames of redundant-frame groups, found again by matching the
+/// demonstrations' keypoints (localisation.hpp), and optionally the operator's hand
+/// (hands.hpp). The file format (one file, a JSON header and a binary array section) is
+/// docs/task-model-format.md; Python's genlfd.TaskModel reads and writes it through this class.
+///
+/// @code
+///   const auto model = genlfd::TaskModel::load("cube.model");
+///   const cv::Mat image = genlfd::read_image("scene.png");
+///   const genlfd::TaskPath path = model.reproduce(model.locate(image));
+///   // path.values: (T, 5) t, x, y, z, g  (or 6 with the gripper yaw), metres and seconds
+/// @endcode
+///
+/// Threads: every const method may be called from several threads at once on one TaskModel
+/// (a vision thread locating while a planning thread reproduces): nothing is cached and
+/// reproduce() regresses on its own copy of the model. OpenCV's own thread pool may run inside
+/// locate(); cv::setNumThreads(1) keeps each call on its caller's thread.
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "genlfd/camera.hpp"
+#include "genlfd/frame.hpp"
+#include "genlfd/groups.hpp"
+#include "genlfd/localisation.hpp"
+#include "genlfd/matching.hpp"
+#include "genlfd/ring_tpgmm.hpp"
+#include "genlfd/tpgmm.hpp"
+
+namespace genlfd {
+
+constexpr const char* kTaskModelFormatName = "genlfd-task-model";
+/// Version 3: one file (versions 1 and 2 were JSON plus an NPZ sidecar; Python upgrades them).
+constexpr int kTaskModelFormatVersion = 3;
+
+/// How one model frame is found in a new scene, and how the model sees it.
+struct FrameSpec {
+  enum class Kind { Known, Group, Hand };
+  std::string name;      ///< known: the scene's name for it ("cube"); image: a label ("g3", "hand")
+  Kind kind = Kind::Known;
+  /// The path's position is expressed in the frame's rotation. False: an orientation-less frame,
+  /// seen with world-aligned axes at its anchor.
+  bool oriented = true;
+  int group = -1;        ///< Kind::Group: the redundant-frame group whose lead this is
+  /// Where the model frame's origin sits in the lead frame, metres (orientation_free_anchor()).
+  Eigen::Vector2d anchor = Eigen::Vector2d::Zero();
+
+  /// The model frame's (x, y, angle) for a lead pose (x, y metres, angle rad): the anchor
+  /// composed with the lead, and the lead's angle, or 0 for an orientation-less frame.
+  Eigen::Vector3d origin(const Eigen::Vector3d& lead) const;
+};
+std::string to_string(FrameSpec::Kind kind);  ///< "known" | "group" | "hand"
+
+/// What finds the image frames again: the training images' candidate frames and groups.
+struct ImageFrameSet {
+  vision::CandidateFrames frames;
+  vision::FrameGroups groups;
+  vision::PlanarPoses poses;  ///< the frames' world poses in each training image
+  /// The camera as genlfd.Camera.to_dict() writes it ("pinhole" or "downward-ideal"): kept
+  /// verbatim so a model round-trips exactly.
+  std::string camera_json;
+  double z = 0.0;             ///< height of the plane keypoints are placed on without depth
+  int max_keypoints = 0;      ///< detector setting used in training
+  bool use_depth = false;     ///< training keypoints were placed at their measured depth
+  vision::LocaliserOptions localiser;
+};
+
+/// The model's frames in one scene, in model order.
+struct LocatedFrames {
+  std::vector<std::string> names;
+  Eigen::MatrixX3d poses;  ///< (P, 3) lead poses: x, y (metres), angle (radians)
+  std::vector<char> seen;  ///< found directly; false: inferred through the lead's group
+};
+
+/// A reproduced path.
+struct TaskPath {
+  std::vector<std::string> columns;  ///< "t", "x", "y", "z", "g" [, "yaw"]
+  /// (T, columns): seconds, metres, g clipped to [0, 1], yaw in (-pi/n, pi/n] radians for a
+  /// model of yaw order n (the yaw is known modulo 2 pi / n).
+  Eigen::MatrixXd values;
+  /// (O*O, T): the TP-GMR covariance of the model's outputs (x, y, z, g [, yaw_cos, yaw_sin])
+  /// at each step, column-major O x O blocks.
+  Eigen::MatrixXd covariances;
+  LocatedFrames frames;  ///< the frames it was regressed for
+};
+
+/// The core frames (task parameters) of one scene for lead poses (P, 3), one per spec: position
+/// axes rotated by the lead (oriented) or world-aligned at the anchor (orientation-less); with
+/// yaw_order n > 0 also the yaw's (cos, sin) axes, rotated by n times the lead's angle (a grasp
+/// turns with its object even where the position does not).
+/// @throws InvalidInput if the counts disagree or a pose is not finite
+std::vector<Frame> task_parameters(const std::vector<FrameSpec>& specs, int yaw_order, const Eigen::MatrixX3d& lead_poses);
+
+using TaskGMM = std::variant<TPGMM, RingTPGMM>;
+
+class TaskModel {
+public:
+  /// @param model fitted on columns t, x, y, z, g (+ yaw_cos, yaw_sin when yaw_order > 0), one
+  ///        frame per spec
+  /// @param image required when the specs are group or hand frames, absent for known frames
+  /// @param info_json the training summary, a JSON object kept in the file
+  /// @throws InvalidInput when the parts disagree (frame counts, groups out of range, layout)
+  TaskModel(TaskGMM model, std::vector<FrameSpec> frames, int yaw_order, std::optional<ImageFrameSet> image,
+            std::string name = "", std::string info_json = "{}");
+
+  /// @throws ModelFormatError naming the file and what is wrong (missing, truncated, edited,
+  ///         newer version, inconsistent parts); InvalidInput for a folder or a FIFO
+  static TaskModel load(const std::string& path);
+  static TaskModel from_bytes(const std::string& bytes, const std::string& source = "task model");
+  /// Replaces @p path by one rename (write_file_atomically). @throws InvalidInput
+  void save(const std::string& path) const;
+  std::string to_bytes() const;
+
+  /// The frames in an image (8-bit BGR or grey, the camera's size) and, for a model trained
+  /// with depth, its depth image (CV_32F or CV_64F, metres along the optical axis; empty: the
+  /// keypoints are placed on the plane at z()).
+  /// @throws FrameNotFound naming the object; InvalidInput for a known-frame model or a bad image
+  LocatedFrames locate(const cv::Mat& image, const cv::Mat& depth = cv::Mat()) const;
+  /// Known frames by name: (x, y, angle) each. @throws FrameNotFound (one missing), InvalidInput
+  ///         (an unknown name, or an image model)
+  LocatedFrames given(const std::map<std::string, Eigen::Vector3d>& poses) const;
+
+  /// The TP-GMR path on the training time grid, or at times @p t (inside the trained range).
+  /// @throws InvalidInput for times outside the trained range or a wrong number of frames
+  TaskPath reproduce(const LocatedFrames& frames) const;
+  TaskPath reproduce(const LocatedFrames& frames, const Eigen::RowVectorXd& t) const;
+  /// locate() then reproduce().
+  TaskPath reproduce(const cv::Mat& image, const cv::Mat& depth = cv::Mat()) const;
+
+  /// genlfd::task_parameters() of this model's frames.
+  std::vector<Frame> task_parameters(const Eigen::MatrixX3d& lead_poses) const {
+    return genlfd::task_parameters(frames_, yaw_order_, lead_poses);
+  }
+
+  const TaskGMM& model() const { return model_; }
+  bool ring() const { return std::holds_alternative<RingTPGMM>(model_); }
+  const TPGMM& tpgmm() const;  ///< the reproduction TP-GMM (a ring model's inner one)
+  const std::vector<FrameSpec>& frames() const { return frames_; }
+  std::vector<std::string> frame_names() const;
+  int yaw_order() const { return yaw_order_; }
+  bool image_frames() const { return image_.has_value(); }
+  const std::optional<ImageFrameSet>& image() const { return image_; }
+  const Camera& camera() const;  ///< @throws InvalidInput for a known-frame model
+  const std::string& name() const { return name_; }
+  const std::string& info_json() const { return info_json_; }
+  std::vector<std::string> columns() const;  ///< the model's data columns
+
+  /// Layout of the model's data for a yaw order: (t, x, y, z, g), yaw (cos, sin) spatial too.
+  static DataLayout layout(int yaw_order);
+
+private:
+  LocatedFrames locate_groups(const cv::Mat& image, const cv::Mat& depth, LocatedFrames out) const;
+
+  TaskGMM model_;
+  std::vector<FrameSpec> frames_;
+  int yaw_order_ = 0;
+  std::optional<ImageFrameSet> image_;
+  std::string name_;
+  std::string info_json_;
+  std::optional<Camera> camera_;
+  std::vector<int> group_ids_;  // relevant groups in model order
+  // Strict (the original's test-time ratio) and loose (retry) localisers; built once, const.
+  std::optional<vision::Localiser> strict_, loose_;
+};
+
+/// The camera of a genlfd.Camera.to_dict() JSON text. @throws ModelFormatError naming the field
+Camera camera_from_json(const std::string& text, const std::string& source = "camera");
+
+/// Reads an image file through OpenCV's decoder (BGR, 8-bit), so C++ and Python decode alike.
+/// @throws InvalidInput naming the file if it is missing or not an image
+cv::Mat read_image(const std::string& path);
+/// Reads a depth image: a .npy of float32/float64 (H, W) metres, or a 16-bit PNG in millimetres.
+/// @throws InvalidInput naming the file
+cv::Mat read_depth(const std::string& path);
+
+}  // namespace genlfd

@@ -1,0 +1,339 @@
+#include "genlfd/task_model.hpp"
+
+#include "genlfd/errors.hpp"
+#include "genlfd/hands.hpp"
+#include "genlfd/keypoints.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace genlfd {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// The original's test-time Lowe ratio is strict; when it finds some object nowhere, one looser
+// match (with two agreeing members at least, so single chance matches cannot pass) follows: a
+// few-member group loses all its matches to the strict test on a differently lit image.
+constexpr double kRetryRatio = 0.75;
+constexpr int kRetryMinInliers = 2;
+
+Eigen::Matrix2d rotation(double a) {
+  Eigen::Matrix2d r;
+  r << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
+  return r;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+// Depth at the nearest pixel centre (not bilinear: an object's edge must not blend with the table).
+double depth_at(const cv::Mat& depth, const Eigen::Vector2d& px) {
+  const int c = static_cast<int>(std::lround(px.x())), r = static_cast<int>(std::lround(px.y()));
+  if (c < 0 || r < 0 || c >= depth.cols || r >= depth.rows)
+    throw InvalidInput("keypoint at pixel (" + std::to_string(px.x()) + ", " + std::to_string(px.y()) +
+                       ") is outside the depth image");
+  return depth.type() == CV_32F ? static_cast<double>(depth.at<float>(r, c)) : depth.at<double>(r, c);
+}
+
+}  // namespace
+
+std::string to_string(FrameSpec::Kind kind) {
+  switch (kind) {
+    case FrameSpec::Kind::Known: return "known";
+    case FrameSpec::Kind::Group: return "group";
+    case FrameSpec::Kind::Hand: return "hand";
+  }
+  return "known";
+}
+
+Eigen::Vector3d FrameSpec::origin(const Eigen::Vector3d& lead) const {
+  const Eigen::Vector2d xy = Pose2(lead) * anchor;
+  return {xy.x(), xy.y(), oriented ? lead.z() : 0.0};
+}
+
+TaskModel::TaskModel(TaskGMM model, std::vector<FrameSpec> frames, int yaw_order, std::optional<ImageFrameSet> image,
+                     std::string name, std::string info_json)
+    : model_(std::move(model)),
+      frames_(std::move(frames)),
+      yaw_order_(yaw_order),
+      image_(std::move(image)),
+      name_(std::move(name)),
+      info_json_(std::move(info_json)) {
+  if (yaw_order_ < 0 || yaw_order_ > 12) throw InvalidInput("yaw_order must be 0-12, got " + std::to_string(yaw_order_));
+  const TPGMM& m = tpgmm();
+  if (!m.fitted()) throw InvalidInput("TaskModel: the model is not fitted");
+  if (frames_.empty()) throw InvalidInput("TaskModel: no frames");
+  if (m.n_frames() != static_cast<int>(frames_.size()))
+    throw InvalidInput("TaskModel: the model has " + std::to_string(m.n_frames()) + " frames but " +
+                       std::to_string(frames_.size()) + " frame specifications");
+  if (m.layout() != layout(yaw_order_))
+    throw InvalidInput("TaskModel: the model's columns are " + m.layout().describe() + ", expected " +
+                       layout(yaw_order_).describe());
+  std::set<std::string> seen_names;
+  bool any_known = false, any_image = false;
+  for (const auto& f : frames_) {
+    if (!seen_names.insert(f.name).second) throw InvalidInput("TaskModel: frame name '" + f.name + "' appears twice");
+    if (!f.anchor.allFinite()) throw InvalidInput("TaskModel: frame '" + f.name + "' has a non-finite anchor");
+    (f.kind == FrameSpec::Kind::Known ? any_known : any_image) = true;
+  }
+  if (any_known && any_image) throw InvalidInput("TaskModel: mixes known frames with image frames");
+  if (any_image != image_.has_value())
+    throw InvalidInput(any_image ? "TaskModel: image frames need the training images' frames and groups"
+                                 : "TaskModel: a known-frame model has no image frames");
+  if (!image_) return;
+  const auto& im = *image_;
+  camera_ = camera_from_json(im.camera_json);
+  const int M = im.frames.n_images(), n = im.frames.n_frames();
+  if (im.groups.group_of.size() != n || im.poses.n_images() != M || im.poses.n_frames() != n)
+    throw InvalidInput("TaskModel: candidate frames, groups and poses describe different frame sets");
+  if (im.frames.image_width != camera_->intrinsics().width || im.frames.image_height != camera_->intrinsics().height)
+    throw InvalidInput("TaskModel: the training images are not the camera's size");
+  for (const auto& f : frames_)
+    if (f.kind == FrameSpec::Kind::Group) {
+      if (f.group < 0 || f.group >= im.groups.n_groups())
+        throw InvalidInput("TaskModel: frame '" + f.name + "' names group " + std::to_string(f.group) + ", there are " +
+                           std::to_string(im.groups.n_groups()));
+      group_ids_.push_back(f.group);
+    }
+  if (!group_ids_.empty()) {
+    strict_.emplace(im.frames, im.groups, im.poses, group_ids_, im.localiser);
+    vision::LocaliserOptions loose = im.localiser;
+    loose.ratio = kRetryRatio;
+    loose.min_inliers = kRetryMinInliers;
+    loose_.emplace(im.frames, im.groups, im.poses, group_ids_, loose);
+  }
+}
+
+const TPGMM& TaskModel::tpgmm() const {
+  if (const auto* ring = std::get_if<RingTPGMM>(&model_)) return ring->model();
+  return std::get<TPGMM>(model_);
+}
+
+std::vector<std::string> TaskModel::frame_names() const {
+  std::vector<std::string> out;
+  for (const auto& f : frames_) out.push_back(f.name);
+  return out;
+}
+
+const Camera& TaskModel::camera() const {
+  if (!camera_) throw InvalidInput("this task model uses known frames; it has no camera");
+  return *camera_;
+}
+
+std::vector<std::string> TaskModel::columns() const { return layout(yaw_order_).names(); }
+
+DataLayout TaskModel::layout(int yaw_order) {
+  if (yaw_order == 0) return DataLayout::planar({"z", "g"});
+  return DataLayout({"t", "x", "y", "z", "g", "yaw_cos", "yaw_sin"}, "t", {"x", "y", "yaw_cos", "yaw_sin"});
+}
+
+std::vector<Frame> task_parameters(const std::vector<FrameSpec>& specs, int yaw_order, const Eigen::MatrixX3d& lead_poses) {
+  if (lead_poses.rows() != static_cast<Eigen::Index>(specs.size()))
+    throw InvalidInput("expected " + std::to_string(specs.size()) + " frame poses, got " +
+                       std::to_string(lead_poses.rows()));
+  if (!lead_poses.allFinite()) throw InvalidInput("frame poses must be finite");
+  std::vector<Frame> out;
+  for (size_t p = 0; p < specs.size(); ++p) {
+    const Eigen::Vector3d lead = lead_poses.row(static_cast<Eigen::Index>(p)).transpose();
+    const Eigen::Vector3d o = specs[p].origin(lead);
+    if (yaw_order == 0) {
+      out.push_back(Frame::planar(o.x(), o.y(), o.z()));
+      continue;
+    }
+    // The yaw (cos, sin) turns with the object even where the position does not.
+    Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+    A.topLeftCorner<2, 2>() = rotation(o.z());
+    A.bottomRightCorner<2, 2>() = rotation(yaw_order * lead.z());
+    out.emplace_back(A, Eigen::Vector4d(o.x(), o.y(), 0.0, 0.0));
+  }
+  return out;
+}
+
+LocatedFrames TaskModel::given(const std::map<std::string, Eigen::Vector3d>& poses) const {
+  if (image_) throw InvalidInput("this task model finds its frames in an image; give the new scene's image");
+  const auto names = frame_names();
+  for (const auto& [name, pose] : poses)
+    if (std::find(names.begin(), names.end(), name) == names.end())
+      throw InvalidInput("unknown frame name '" + name + "'; this model's frames are " + joined(names));
+  LocatedFrames out{names, Eigen::MatrixX3d(names.size(), 3), std::vector<char>(names.size(), 1)};
+  std::vector<std::string> missing;
+  for (size_t p = 0; p < names.size(); ++p) {
+    const auto it = poses.find(names[p]);
+    if (it == poses.end()) {
+      missing.push_back(names[p]);
+      continue;
+    }
+    out.poses.row(static_cast<Eigen::Index>(p)) = it->second.transpose();
+  }
+  if (!missing.empty()) throw FrameNotFound("frame(s) " + joined(missing) + " not given; this model needs " + joined(names));
+  return out;
+}
+
+LocatedFrames TaskModel::locate(const cv::Mat& image, const cv::Mat& depth) const {
+  if (!image_)
+    throw InvalidInput("this model uses known frames " + joined(frame_names()) + ": give each pose by name");
+  const auto& in = camera_->intrinsics();
+  if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
+    throw InvalidInput("image must be a non-empty 8-bit grey or BGR image");
+  if (image.cols != in.width || image.rows != in.height)
+    throw InvalidInput("image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                       " px but the camera is " + std::to_string(in.width) + "x" + std::to_string(in.height) + " px");
+  if (!depth.empty() && (depth.channels() != 1 || (depth.type() != CV_32F && depth.type() != CV_64F) ||
+                         depth.size() != image.size()))
+    throw InvalidInput("depth must be a one-channel float image (metres) of the image's size");
+  LocatedFrames out{frame_names(), Eigen::MatrixX3d::Zero(frames_.size(), 3), std::vector<char>(frames_.size(), 1)};
+  if (!group_ids_.empty()) out = locate_groups(image, depth, std::move(out));
+  for (size_t p = 0; p < frames_.size(); ++p) {
+    if (frames_[p].kind != FrameSpec::Kind::Hand) continue;
+    if (image.channels() != 3) throw InvalidInput("the hand frame needs a colour (BGR) image");
+    const auto hand = most_confident(SkinHandDetector(skin_hand_params_for_camera(*camera_)).detect(image));
+    if (!hand) throw FrameNotFound("the hand frame: no hand found in the image (the model needs the operator's hand)");
+    const Eigen::Vector2d c(hand->centre().x, hand->centre().y);
+    const Eigen::Vector3d xyz = camera_->pixel_to_plane(c, camera_->plane_z());
+    out.poses.row(static_cast<Eigen::Index>(p)) << xyz.x(), xyz.y(), camera_->keypoint_yaw(c, 0.0, xyz.z());
+  }
+  return out;
+}
+
+LocatedFrames TaskModel::locate_groups(const cv::Mat& image, const cv::Mat& depth, LocatedFrames out) const {
+  const auto& im = *image_;
+  vision::DetectorOptions det;
+  det.detector = im.frames.detector;
+  det.max_keypoints = im.max_keypoints;
+  const vision::Keypoints kps = vision::KeypointDetector(det).detect(image);
+  Eigen::MatrixX3d world(kps.size(), 3);
+  if (im.use_depth && !depth.empty()) {
+    for (int i = 0; i < kps.size(); ++i) {
+      const Eigen::Vector2d px = kps.pixels.row(i).transpose();
+      const Eigen::Vector3d xyz = camera_->pixel_to_world(px, depth_at(depth, px));
+      world.row(i) << xyz.x(), xyz.y(), camera_->keypoint_yaw(px, kps.angles_deg[i], xyz.z());
+    }
+  } else {
+    world = vision::keypoint_world_poses(*camera_, kps, im.z);
+  }
+  vision::Localisation loc;
+  try {
+    loc = strict_->localise(kps, world);
+  } catch (const FrameNotFound&) {
+    try {
+      loc = loose_->localise(kps, world);
+    } catch (const FrameNotFound& e) {
+      std::vector<std::string> labels;
+      for (const auto& f : frames_)
+        if (f.kind == FrameSpec::Kind::Group) labels.push_back(f.name);
+      throw FrameNotFound(std::string(e.what()) + " [model frames: " + joined(labels) + "]");
+    }
+  }
+  for (size_t p = 0; p < frames_.size(); ++p) {
+    if (frames_[p].kind != FrameSpec::Kind::Group) continue;
+    const auto k = std::find(loc.groups.begin(), loc.groups.end(), frames_[p].group) - loc.groups.begin();
+    out.poses.row(static_cast<Eigen::Index>(p)) = loc.poses.row(k);
+    out.seen[p] = loc.seen[static_cast<size_t>(k)];
+  }
+  return out;
+}
+
+TaskPath TaskModel::reproduce(const LocatedFrames& frames) const { return reproduce(frames, tpgmm().time_grid()); }
+
+TaskPath TaskModel::reproduce(const LocatedFrames& frames, const Eigen::RowVectorXd& t) const {
+  const Eigen::RowVectorXd& grid = tpgmm().time_grid();
+  if (t.size() == 0) throw InvalidInput("no query times");
+  if (!t.allFinite()) throw InvalidInput("query times must be finite");
+  // Outside the trained range GMR extrapolates the last component's slope without bound (t =
+  // 1000 s put the gripper 521 m away): refuse rather than return it.
+  const double lo = grid.minCoeff(), hi = grid.maxCoeff(), slack = 1e-9 * std::max(1.0, hi - lo);
+  if (t.minCoeff() < lo - slack || t.maxCoeff() > hi + slack)
+    throw InvalidInput("query times [" + std::to_string(t.minCoeff()) + ", " + std::to_string(t.maxCoeff()) +
+                       "] s leave the trained time range [" + std::to_string(lo) + ", " + std::to_string(hi) + "] s");
+  const std::vector<Frame> params = task_parameters(frames.poses);
+  // A copy per call: the models keep regression scratch (tpgmm.hpp), and a copy lets several
+  // threads reproduce at once.
+  Reproduction r = std::visit([&](const auto& m) { return std::decay_t<decltype(m)>(m).reproduce(params, t); }, model_);
+  TaskPath out;
+  out.columns = {"t", "x", "y", "z", "g"};
+  if (yaw_order_) out.columns.push_back("yaw");
+  out.values.resize(t.size(), static_cast<Eigen::Index>(out.columns.size()));
+  out.values.col(0) = t.transpose();
+  out.values.middleCols(1, 4) = r.means.topRows(4).transpose();
+  out.values.col(4) = out.values.col(4).cwiseMax(0.0).cwiseMin(1.0);
+  if (yaw_order_)
+    for (Eigen::Index i = 0; i < t.size(); ++i) out.values(i, 5) = std::atan2(r.means(5, i), r.means(4, i)) / yaw_order_;
+  out.covariances = std::move(r.covariances);
+  out.frames = frames;
+  return out;
+}
+
+TaskPath TaskModel::reproduce(const cv::Mat& image, const cv::Mat& depth) const {
+  return reproduce(locate(image, depth));
+}
+
+cv::Mat read_image(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InvalidInput("image " + path + " does not exist or cannot be read");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string data = ss.str();
+  if (data.empty()) throw InvalidInput("image " + path + " is empty");
+  const cv::Mat buf(1, static_cast<int>(data.size()), CV_8U, const_cast<char*>(data.data()));
+  cv::Mat image = cv::imdecode(buf, cv::IMREAD_COLOR);
+  if (image.empty()) throw InvalidInput("image " + path + " is not an image file OpenCV can decode (PNG, JPEG, ...)");
+  return image;
+}
+
+cv::Mat read_depth(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw InvalidInput("depth " + path + " does not exist or cannot be read");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string data = ss.str();
+  // .npy (numpy's format, as genlfd teach writes depth): magic, version, header length, a dict.
+  const auto bad = [&](const std::string& why) {
+    return InvalidInput("depth " + path + ": " + why + "; expected a .npy float32/float64 (H, W) array of metres");
+  };
+  if (data.size() < 10 || data.compare(0, 6, "\x93NUMPY") != 0) throw bad("not a .npy file");
+  const int major = static_cast<unsigned char>(data[6]);
+  std::size_t len = 0, start = 0;
+  if (major == 1) {
+    len = static_cast<unsigned char>(data[8]) | static_cast<std::size_t>(static_cast<unsigned char>(data[9])) << 8;
+    start = 10;
+  } else if ((major == 2 || major == 3) && data.size() >= 12) {
+    for (int i = 0; i < 4; ++i) len |= static_cast<std::size_t>(static_cast<unsigned char>(data[8 + i])) << (8 * i);
+    start = 12;
+  } else {
+    throw bad("unknown .npy version " + std::to_string(major));
+  }
+  if (start + len > data.size()) throw bad("truncated header");
+  const std::string header = data.substr(start, len);
+  const auto value = [&](const std::string& key) {
+    const auto k = header.find("'" + key + "'");
+    if (k == std::string::npos) throw bad("header has no " + key);
+    return header.substr(header.find(':', k) + 1);
+  };
+  const std::string descr = value("descr");
+  const auto q1 = descr.find('\''), q2 = q1 == std::string::npos ? q1 : descr.find('\'', q1 + 1);
+  const std::string dtype = q2 == std::string::npos ? "" : descr.substr(q1 + 1, q2 - q1 - 1);
+  const bool f4 = dtype == "<f4", f8 = dtype == "<f8";
+  if (!f4 && !f8) throw bad("dtype is " + (dtype.empty() ? std::string("unreadable") : dtype));
+  const std::string order = value("fortran_order");
+  if (order.compare(order.find_first_not_of(' '), 5, "False") != 0) throw bad("Fortran order");
+  const std::string shape = value("shape");
+  long long h = -1, w = -1;
+  if (std::sscanf(shape.c_str(), " (%lld, %lld)", &h, &w) != 2 || h <= 0 || w <= 0) throw bad("shape is not (H, W)");
+  const std::size_t bytes = static_cast<std::size_t>(h * w) * (f4 ? 4 : 8);
+  if (data.size() - start - len != bytes) throw bad("data size does not match the shape");
+  cv::Mat out(static_cast<int>(h), static_cast<int>(w), f4 ? CV_32F : CV_64F);
+  std::memcpy(out.data, data.data() + start + len, bytes);
+  return out;
+}
+
+}  // namespace genlfd

@@ -1,0 +1,260 @@
+// genlfd::TaskModel: the file (round trip, damage refused by name), frames to task parameters,
+// reproduction against the TP-GMM it wraps, and concurrent use from several threads.
+#include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+#include <unistd.h>
+
+#include "genlfd/errors.hpp"
+#include "genlfd/keypoints.hpp"
+#include "genlfd/model_io.hpp"
+#include "genlfd/task_model.hpp"
+#include "synthetic.hpp"
+
+using namespace genlfd;
+namespace fs = std::filesystem;
+using Catch::Matchers::Contains;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// The two-frame task with a height and a gripper column: (t, x, y, z, g).
+TPGMM fitted_five_column_model(int K = 4) {
+  auto demos = testing::two_frame_demos(5, 7);
+  std::vector<Demonstration> five;
+  for (const auto& d : demos) {
+    Eigen::MatrixXd p(5, d.path.cols());
+    p.topRows(3) = d.path;
+    for (Eigen::Index i = 0; i < p.cols(); ++i) {
+      p(3, i) = 0.1 + 0.05 * d.path(0, i);
+      p(4, i) = d.path(0, i) < 1.0 ? 1.0 : 0.0;
+    }
+    five.emplace_back(p, d.frames);
+  }
+  TPGMMOptions o;
+  o.n_components = K;
+  o.reg = 1e-6;
+  TPGMM m(o);
+  m.fit(five, TaskModel::layout(0));
+  return m;
+}
+
+TaskModel known_model() {
+  FrameSpec a{"start", FrameSpec::Kind::Known, true, -1, Eigen::Vector2d::Zero()};
+  FrameSpec b{"goal", FrameSpec::Kind::Known, false, -1, Eigen::Vector2d(0.01, -0.02)};
+  return TaskModel(fitted_five_column_model(), {a, b}, 0, std::nullopt, "two-frame", R"({"note": "test"})");
+}
+
+std::string bytes_of(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+// Header JSON and array section of a file's bytes (the documented layout, read independently).
+std::pair<nlohmann::json, std::string> split(const std::string& bytes) {
+  REQUIRE(bytes.compare(0, 8, "GENLFDTM") == 0);
+  std::uint64_t n = 0;
+  for (int i = 0; i < 8; ++i) n |= std::uint64_t(static_cast<unsigned char>(bytes[8 + i])) << (8 * i);
+  return {nlohmann::json::parse(bytes.substr(16, n)), bytes.substr(16 + n)};
+}
+
+std::string join(const nlohmann::json& header, const std::string& arrays) {
+  const std::string h = header.dump();
+  std::string out = "GENLFDTM";
+  for (int i = 0; i < 8; ++i) out.push_back(static_cast<char>((std::uint64_t(h.size()) >> (8 * i)) & 0xFF));
+  return out + h + arrays;
+}
+
+}  // namespace
+
+TEST_CASE("task parameters: anchors in the lead's frame, orientation-less frames world-aligned, yaw turned n times") {
+  const FrameSpec of{"a", FrameSpec::Kind::Known, true, -1, Eigen::Vector2d(0.1, 0.0)};
+  const FrameSpec olf{"b", FrameSpec::Kind::Known, false, -1, Eigen::Vector2d(0.0, 0.2)};
+  Eigen::MatrixX3d leads(2, 3);
+  leads << 1.0, 2.0, kPi / 2, -1.0, 0.5, kPi;
+  // By hand: R(pi/2) (0.1, 0) = (0, 0.1); R(pi) (0, 0.2) = (0, -0.2).
+  auto frames = task_parameters({of, olf}, 0, leads);
+  CHECK(frames[0].b().isApprox(Eigen::Vector2d(1.0, 2.1), 1e-12));
+  CHECK(frames[0].angle() == Approx(kPi / 2));
+  CHECK(frames[1].b().isApprox(Eigen::Vector2d(-1.0, 0.3), 1e-12));
+  CHECK(frames[1].A().isApprox(Eigen::Matrix2d::Identity(), 1e-12));
+  frames = task_parameters({of, olf}, 4, leads);
+  REQUIRE(frames[1].dim() == 4);
+  // The orientation-less frame's yaw block still turns: 4 * pi = 0 (mod 2 pi) -> identity; the
+  // oriented one's 4 * pi/2 = 2 pi -> identity too; with n = 3: 3 pi/2 -> [[0, 1], [-1, 0]].
+  CHECK(frames[1].A().bottomRightCorner<2, 2>().isApprox(Eigen::Matrix2d::Identity(), 1e-12));
+  frames = task_parameters({of, olf}, 3, leads);
+  Eigen::Matrix2d r3;
+  r3 << 0.0, 1.0, -1.0, 0.0;
+  CHECK(frames[0].A().bottomRightCorner<2, 2>().isApprox(r3, 1e-12));
+  CHECK(frames[0].A().topLeftCorner<2, 2>().isApprox(Eigen::Rotation2Dd(kPi / 2).toRotationMatrix(), 1e-12));
+  CHECK_THROWS_AS(task_parameters({of}, 0, leads), InvalidInput);
+}
+
+TEST_CASE("known-frame task model: reproduce is the TP-GMR of its frames, outside times refused") {
+  const TaskModel tm = known_model();
+  const LocatedFrames f = tm.given({{"start", {0.02, -0.01, 0.3}}, {"goal", {1.0, 0.05, -0.2}}});
+  const TaskPath path = tm.reproduce(f);
+  const auto frames = task_parameters(tm.frames(), 0, f.poses);
+  const Reproduction r = std::get<TPGMM>(tm.model()).reproduce(frames, tm.tpgmm().time_grid());
+  REQUIRE(path.values.rows() == tm.tpgmm().time_grid().size());
+  CHECK(path.columns == std::vector<std::string>{"t", "x", "y", "z", "g"});
+  CHECK(path.values.col(0).transpose().isApprox(tm.tpgmm().time_grid()));
+  CHECK(path.values.middleCols(1, 3).transpose().isApprox(r.means.topRows(3), 1e-12));
+  CHECK(path.values.col(4).minCoeff() >= 0.0);
+  CHECK(path.values.col(4).maxCoeff() <= 1.0);
+  CHECK(path.covariances.isApprox(r.covariances));
+  Eigen::RowVectorXd late(1);
+  late << 1000.0;
+  CHECK_THROWS_WITH(tm.reproduce(f, late), Contains("trained time range"));
+  CHECK_THROWS_WITH(tm.given({{"start", {0, 0, 0}}}), Contains("goal"));
+  CHECK_THROWS_AS(tm.given({{"start", {0, 0, 0}}}), FrameNotFound);
+  CHECK_THROWS_WITH(tm.given({{"start", {0, 0, 0}}, {"goal", {0, 0, 0}}, {"cube", {0, 0, 0}}}),
+                    Contains("unknown frame name 'cube'"));
+  CHECK_THROWS_WITH(tm.locate(cv::Mat(10, 10, CV_8UC3)), Contains("known frames"));
+}
+
+TEST_CASE("task model file: round trip byte for byte; truncation, edits and newer versions refused by name") {
+  const TaskModel tm = known_model();
+  const fs::path dir = fs::temp_directory_path() / ("genlfd-task-model-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "two.model";
+  tm.save(file.string());
+  const std::string bytes = bytes_of(file);
+  const TaskModel back = TaskModel::load(file.string());
+  CHECK(back.to_bytes() == bytes);
+  CHECK(back.name() == "two-frame");
+  CHECK(nlohmann::json::parse(back.info_json())["note"] == "test");
+  CHECK_FALSE(back.frames()[1].oriented);
+  CHECK(back.frames()[1].anchor.isApprox(Eigen::Vector2d(0.01, -0.02)));
+
+  CHECK_THROWS_WITH(TaskModel::from_bytes(bytes.substr(0, bytes.size() - 1), "f"), Contains("truncated"));
+  CHECK_THROWS_WITH(TaskModel::from_bytes(bytes + "x", "f"), Contains("trailing bytes"));
+  CHECK_THROWS_WITH(TaskModel::from_bytes("{\"format\": 1}", "f"), Contains("genlfd upgrade"));
+  CHECK_THROWS_WITH(TaskModel::from_bytes("GENLFDTM", "f"), Contains("not a genlfd task model"));
+  auto [header, arrays] = split(bytes);
+  auto edited = header;
+  edited["version"] = 4;
+  CHECK_THROWS_WITH(TaskModel::from_bytes(join(edited, arrays), "f"), Contains("newer than this genlfd reads"));
+  edited = header;
+  edited["model"]["json"]["n_components"] = 4294967302ull;  // 2^32 + 6 must not wrap to 6
+  CHECK_THROWS_WITH(TaskModel::from_bytes(join(edited, arrays), "f"), Contains("n_components"));
+  edited = header;
+  edited["frames"]["list"][0]["kind"] = "wheel";
+  CHECK_THROWS_WITH(TaskModel::from_bytes(join(edited, arrays), "f"), Contains("frames.list[0].kind"));
+  edited = header;
+  edited["yaw_order"] = 2;  // the columns no longer match
+  CHECK_THROWS_AS(TaskModel::from_bytes(join(edited, arrays), "f"), ModelFormatError);
+  CHECK_THROWS_WITH(tm.save(dir.string()), Contains("is a folder"));
+  CHECK_THROWS_AS(TaskModel::load((dir / "none.model").string()), ModelFormatError);
+  CHECK_THROWS_WITH(TaskModel::load(dir.string()), Contains("not a regular file"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("a model file's integers cannot wrap: n_components 2^32 + 6 in a core model file is refused") {
+  nlohmann::json j = nlohmann::json::parse(model_to_json(fitted_five_column_model()));
+  j["n_components"] = 4294967302ull;
+  j["options"]["n_components"] = 4294967302ull;
+  CHECK_THROWS_WITH(model_from_json(j.dump(), "m"), Contains("must be at most"));
+}
+
+#ifdef GENLFD_SHARED_DATA
+TEST_CASE("image task model on a thesis task: save/load keeps localisation, 8 threads agree with serial") {
+  const fs::path task = fs::path(GENLFD_SHARED_DATA) / "thesis-tasks" / "cubeinbox3";
+  if (!fs::exists(task / "task.json")) {
+    WARN("no shared thesis data; skipped");
+    return;
+  }
+  std::ifstream tf(task / "task.json");
+  const nlohmann::json doc = nlohmann::json::parse(tf);
+  nlohmann::json cam = doc["camera"];
+  cam["type"] = "downward-ideal";
+  const Camera camera = camera_from_json(cam.dump());
+  std::vector<vision::Keypoints> kps;
+  std::vector<cv::Mat> images;
+  const vision::KeypointDetector detector;
+  for (int m = 1; m <= 4; ++m) {
+    images.push_back(read_image((task / ("demo_" + std::to_string(m) + ".jpg")).string()));
+    kps.push_back(detector.detect(images.back()));
+  }
+  ImageFrameSet im;
+  im.frames = vision::find_candidate_frames(kps);
+  const int M = im.frames.n_images(), n = im.frames.n_frames();
+  im.poses = {Eigen::MatrixXd(M, n), Eigen::MatrixXd(M, n), Eigen::MatrixXd(M, n)};
+  for (int m = 0; m < M; ++m) {
+    vision::Keypoints k;
+    k.pixels = im.frames.pixels[m];
+    k.angles_deg = im.frames.angles_deg.row(m).transpose();
+    const Eigen::MatrixX3d w = vision::keypoint_world_poses(camera, k, camera.plane_z());
+    im.poses.x.row(m) = w.col(0).transpose();
+    im.poses.y.row(m) = w.col(1).transpose();
+    im.poses.theta.row(m) = w.col(2).transpose();
+  }
+  im.groups = vision::group_frames(im.poses, im.frames.mean_responses());
+  im.camera_json = cam.dump();
+  im.z = camera.plane_z();
+  REQUIRE(im.groups.n_groups() >= 2);
+  // The two largest groups; the path runs from the first lead to the second (any fitted model
+  // serves here: what is tested is finding the frames and using the model concurrently).
+  std::vector<int> order(im.groups.n_groups());
+  for (int g = 0; g < im.groups.n_groups(); ++g) order[g] = g;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return im.groups.members[a].size() > im.groups.members[b].size(); });
+  std::vector<FrameSpec> specs = {{"g" + std::to_string(order[0]), FrameSpec::Kind::Group, true, order[0], {}},
+                                  {"g" + std::to_string(order[1]), FrameSpec::Kind::Group, false, order[1], {}}};
+  std::vector<Demonstration> demos;
+  for (int m = 0; m < M; ++m) {
+    Eigen::MatrixX3d leads(2, 3);
+    for (int p = 0; p < 2; ++p) {
+      const int lead = im.groups.leads[specs[p].group];
+      leads.row(p) << im.poses.x(m, lead), im.poses.y(m, lead), im.poses.theta(m, lead);
+    }
+    const auto frames = task_parameters(specs, 0, leads);
+    Eigen::MatrixXd path(5, 50);
+    for (int i = 0; i < 50; ++i) {
+      const double s = i / 49.0;
+      path.col(i) << s, (1 - s) * leads(0, 0) + s * leads(1, 0) + 0.001 * std::sin(7.0 * i + m),
+          (1 - s) * leads(0, 1) + s * leads(1, 1) + 0.001 * std::cos(5.0 * i + m), 0.1, s < 0.5;
+    }
+    demos.emplace_back(path, frames);
+  }
+  TPGMMOptions o;
+  o.n_components = 3;
+  o.reg = 1e-5;
+  TPGMM model(o);
+  model.fit(demos, TaskModel::layout(0));
+  const TaskModel tm(model, specs, 0, im, "cubeinbox3-test");
+
+  const cv::Mat scene = read_image((task / "demo_5.jpg").string());
+  const TaskPath serial = tm.reproduce(scene);
+  CHECK(serial.frames.seen.size() == 2);
+  const TaskModel back = TaskModel::from_bytes(tm.to_bytes(), "copy");
+  const TaskPath again = back.reproduce(scene);
+  CHECK(again.values == serial.values);
+  CHECK(again.frames.poses == serial.frames.poses);
+
+  std::vector<TaskPath> results(8);
+  std::vector<std::thread> threads;
+  for (int k = 0; k < 8; ++k)
+    threads.emplace_back([&, k] { results[k] = k % 2 ? tm.reproduce(scene) : tm.reproduce(tm.locate(scene)); });
+  for (auto& t : threads) t.join();
+  for (const auto& r : results) {
+    CHECK(r.values == serial.values);
+    CHECK(r.frames.poses == serial.frames.poses);
+  }
+  cv::Mat small;
+  cv::resize(scene, small, cv::Size(), 0.5, 0.5);
+  CHECK_THROWS_WITH(tm.locate(small), Contains("but the camera is 912x1216"));
+  cv::Mat blank(scene.size(), scene.type(), cv::Scalar(118, 114, 116));
+  CHECK_THROWS_AS(tm.locate(blank), FrameNotFound);
+  CHECK_THROWS_WITH(tm.locate(blank), Contains("[model frames: "));
+}
+#endif
