@@ -71,6 +71,7 @@ void bind_frame_groups(py::module_& root) {
       .def_readonly("inliers", &Localisation::inliers)
       .def_readonly("scene_keypoints", &Localisation::scene_keypoints);
 
+  static const LocaliserOptions kLoc;
   py::class_<Localiser>(m, "Localiser")
       .def(py::init([](const CandidateFrames& frames, const FrameGroups& groups, const PlanarPoses& demo_poses,
                        std::vector<int> group_ids, double ratio, int max_members_per_group, double inlier_distance_m,
@@ -85,10 +86,12 @@ void bind_frame_groups(py::module_& root) {
              o.seed = seed;
              return Localiser(frames, groups, demo_poses, std::move(group_ids), o);
            }),
+           // LocaliserOptions' own defaults (localisation.hpp), written once.
            py::arg("frames"), py::arg("groups"), py::arg("demo_poses"), py::arg("group_ids") = std::vector<int>{},
-           py::arg("ratio") = 0.6, py::arg("max_members_per_group") = 20, py::arg("inlier_distance_m") = 0.004,
-           py::arg("inlier_angle_deg") = 15.0, py::arg("min_inliers") = 1, py::arg("use_flann") = true,
-           py::arg("seed") = 0u)
+           py::arg("ratio") = kLoc.ratio, py::arg("max_members_per_group") = kLoc.max_members_per_group,
+           py::arg("inlier_distance_m") = kLoc.inlier_distance_m, py::arg("inlier_angle_deg") = kLoc.inlier_angle_deg,
+           py::arg("min_inliers") = kLoc.min_inliers, py::arg("use_flann") = kLoc.use_flann,
+           py::arg("seed") = kLoc.seed)
       .def(
           "match",
           [](const Localiser& l, const Keypoints& scene) {

@@ -113,6 +113,19 @@ py::tuple ring_point_tuple(const RingPoint& r) {
 }  // namespace
 
 void bind_rings(py::module_& m) {
+  // Every default is RingTPGMMOptions' own (ring_tpgmm.hpp); genlfd.RingTPGMM reads RING_DEFAULTS.
+  static const RingTPGMMOptions kRing;
+  py::dict ring_defaults;
+  ring_defaults["classify_smoothing"] = kRing.classify_smoothing;
+  ring_defaults["eigen_ratio"] = kRing.olf.eigen_ratio;
+  ring_defaults["angle"] = kRing.olf.angle;
+  ring_defaults["coverage"] = kRing.olf.coverage;
+  ring_defaults["side_rule"] = to_string(kRing.side_rule);
+  ring_defaults["of_point"] = to_string(kRing.of_point);
+  m.attr("RING_DEFAULTS") = ring_defaults;
+  m.attr("SIDE_RULES") = py::make_tuple(to_string(SideRule::NearestPlain), to_string(SideRule::NearestPrevious),
+                                        to_string(SideRule::LowerIndex), to_string(SideRule::MajorityVote));
+  m.attr("OF_POINTS") = py::make_tuple(to_string(OFPoint::NearestMean), to_string(OFPoint::NearestPrevious));
   py::module_ g = m.def_submodule("ring_geometry", "Ring-to-point geometry (GENLFD.md section 7)");
   g.attr("RING_MIN_DISTANCE") = kRingMinDistance;
   g.def("nearest_on_ring_to_circle", [](py::handle c, double r, py::handle oc, double orad, py::handle hint, int side) {
@@ -151,8 +164,8 @@ void bind_rings(py::module_& m) {
     o.angle = angle;
     o.coverage = coverage;
     return diagnostics_list(identify_olf(model, gamma, demo_lengths, o));
-  }, py::arg("model"), py::arg("responsibilities"), py::arg("demo_lengths"), py::arg("eigen_ratio") = 10.0,
-     py::arg("angle") = 0.1, py::arg("coverage") = 0.5);
+  }, py::arg("model"), py::arg("responsibilities"), py::arg("demo_lengths"), py::arg("eigen_ratio") = kRing.olf.eigen_ratio,
+     py::arg("angle") = kRing.olf.angle, py::arg("coverage") = kRing.olf.coverage);
 
   py::class_<RingTPGMM>(m, "RingTPGMMCore", "C++ ring TP-GMM; use genlfd.RingTPGMM.")
       .def(py::init([](const TPGMM& tmpl, bool classify_smoothing, double eigen_ratio, double angle, double coverage,
@@ -160,9 +173,10 @@ void bind_rings(py::module_& m) {
              return RingTPGMM(ring_options(tmpl, classify_smoothing, eigen_ratio, angle, coverage, side_rule,
                                            ring_components, of_point));
            }),
-           py::arg("template"), py::arg("classify_smoothing") = true, py::arg("eigen_ratio") = 10.0,
-           py::arg("angle") = 0.1, py::arg("coverage") = 0.5, py::arg("side_rule") = "nearest-previous",
-           py::arg("ring_components") = 0, py::arg("of_point") = "nearest-previous")
+           py::arg("template"), py::arg("classify_smoothing") = kRing.classify_smoothing,
+           py::arg("eigen_ratio") = kRing.olf.eigen_ratio, py::arg("angle") = kRing.olf.angle,
+           py::arg("coverage") = kRing.olf.coverage, py::arg("side_rule") = to_string(kRing.side_rule),
+           py::arg("ring_components") = kRing.ring_components, py::arg("of_point") = to_string(kRing.of_point))
       .def("fit", [](RingTPGMM& s, const std::vector<Demonstration>& demos, const DataLayout& layout,
                      const std::map<int, bool>& overrides) { s.fit(demos, layout, overrides); },
            py::arg("demonstrations"), py::arg("layout"), py::arg("overrides") = std::map<int, bool>{})
@@ -181,7 +195,7 @@ void bind_rings(py::module_& m) {
             flags, std::move(rm));
       }, py::arg("model"), py::arg("classify_smoothing"), py::arg("eigen_ratio"), py::arg("angle"),
          py::arg("coverage"), py::arg("side_rule"), py::arg("ring_components"), py::arg("olf_flags"),
-         py::arg("ring_models"), py::arg("of_point") = "nearest-previous")
+         py::arg("ring_models"), py::arg("of_point") = to_string(kRing.of_point))
       .def_property_readonly("fitted", &RingTPGMM::fitted)
       .def_property_readonly("model", [](const RingTPGMM& s) { return s.model(); })
       .def_property_readonly("olf_flags", [](const RingTPGMM& s) { return std::vector<bool>(s.olf_flags()); })

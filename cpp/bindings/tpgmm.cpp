@@ -212,6 +212,8 @@ frames : sequence of Frame, length P
 }
 
 void bind_model(py::module_& m) {
+  static const TPGMMOptions kDefaults;
+  m.attr("TPGMM_DEFAULTS") = options_dict(kDefaults);
   py::class_<TPGMM>(m, "TPGMMCore", "C++ TP-GMM; use genlfd.TPGMM (the scikit-learn style face).")
       .def(py::init([](int n_components, double reg, double tol, int min_iter, int max_iter,
                        const std::string& init, bool smoothing, int smoothing_window,
@@ -219,11 +221,14 @@ void bind_model(py::module_& m) {
              return TPGMM(options_of(n_components, reg, tol, min_iter, max_iter, init, smoothing,
                                      smoothing_window, smoothing_weight, order, random_state));
            }),
-           py::arg("n_components") = 4, py::arg("reg") = 1e-8,
-           py::arg("tol") = 1e-5, py::arg("min_iter") = 5, py::arg("max_iter") = 100,
-           py::arg("init") = "time", py::arg("smoothing") = false, py::arg("smoothing_window") = 3,
-           py::arg("smoothing_weight") = 0.5, py::arg("order") = "gmr-then-product",
-           py::arg("random_state") = 0)
+           // Every default is TPGMMOptions' own (tpgmm.hpp): written once, read here and by
+           // genlfd.TPGMM through TPGMM_DEFAULTS.
+           py::arg("n_components") = kDefaults.n_components, py::arg("reg") = kDefaults.reg,
+           py::arg("tol") = kDefaults.tol, py::arg("min_iter") = kDefaults.min_iter,
+           py::arg("max_iter") = kDefaults.max_iter, py::arg("init") = to_string(kDefaults.init),
+           py::arg("smoothing") = kDefaults.smoothing, py::arg("smoothing_window") = kDefaults.smoothing_window,
+           py::arg("smoothing_weight") = kDefaults.smoothing_weight, py::arg("order") = to_string(kDefaults.order),
+           py::arg("random_state") = static_cast<long long>(kDefaults.random_state))
       .def("fit", [](TPGMM& self, py::handle demos, const DataLayout& layout) {
         self.fit(demos_of(demos, "demonstrations"), layout);
       }, py::arg("demonstrations"), py::arg("layout"))

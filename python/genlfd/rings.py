@@ -21,8 +21,9 @@ from genlfd.tpgmm import TPGMM, _as_demonstrations
 
 __all__ = ["RingTPGMM", "RingModel", "SIDE_RULES", "OF_POINTS", "identify_olf"]
 
-SIDE_RULES = ("nearest-plain", "nearest-previous", "lower-index", "majority-vote")
-OF_POINTS = ("nearest-mean", "nearest-previous")
+SIDE_RULES = _genlfd.SIDE_RULES  # the core's choices (ring_tpgmm.hpp)
+OF_POINTS = _genlfd.OF_POINTS
+_D, _R = _genlfd.TPGMM_DEFAULTS, _genlfd.RING_DEFAULTS  # the core's option defaults
 _LIVE = ("side_rule", "of_point")  # reproduction-time choices: applied to a fitted model at once
 
 _TPGMM_PARAMS = ("n_components", "reg", "tol", "min_iter", "max_iter", "init", "smoothing",
@@ -98,12 +99,14 @@ class RingTPGMM(Params):
 
     _PARAMS = _TPGMM_PARAMS + _RING_PARAMS
 
-    def __init__(self, n_components: int = 4, *, reg: float = 1e-8, tol: float = 1e-5, min_iter: int = 5,
-                 max_iter: int = 100, init: str = "time", smoothing: bool = False, smoothing_window: int = 3,
-                 smoothing_weight: float = 0.5, random_state: Optional[int] = 0, classify_smoothing: bool = True,
-                 eigen_ratio: float = 10.0, angle: float = 0.1, coverage: float = 0.5,
-                 side_rule: str = "nearest-previous", ring_components: Optional[int] = None,
-                 of_point: str = "nearest-previous"):
+    # Defaults are the C++ option structs' (tpgmm.hpp, ring_tpgmm.hpp), read from the core.
+    def __init__(self, n_components: int = _D["n_components"], *, reg: float = _D["reg"], tol: float = _D["tol"],
+                 min_iter: int = _D["min_iter"], max_iter: int = _D["max_iter"], init: str = _D["init"],
+                 smoothing: bool = _D["smoothing"], smoothing_window: int = _D["smoothing_window"],
+                 smoothing_weight: float = _D["smoothing_weight"], random_state: Optional[int] = _D["random_state"],
+                 classify_smoothing: bool = _R["classify_smoothing"], eigen_ratio: float = _R["eigen_ratio"],
+                 angle: float = _R["angle"], coverage: float = _R["coverage"], side_rule: str = _R["side_rule"],
+                 ring_components: Optional[int] = None, of_point: str = _R["of_point"]):
         self.n_components = n_components
         self.reg = reg
         self.tol = tol
@@ -286,8 +289,8 @@ class RingTPGMM(Params):
         return self
 
 
-def identify_olf(tpgmm: TPGMM, demonstrations, *, eigen_ratio: float = 10.0, angle: float = 0.1,
-                 coverage: float = 0.5):
+def identify_olf(tpgmm: TPGMM, demonstrations, *, eigen_ratio: float = _R["eigen_ratio"],
+                 angle: float = _R["angle"], coverage: float = _R["coverage"]):
     """Run the three OLF criteria (GENLFD.md section 5) on an already fitted TP-GMM.
 
     Parameters

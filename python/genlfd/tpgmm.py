@@ -14,6 +14,8 @@ import numpy as np
 
 from genlfd import _genlfd
 from genlfd._genlfd import DataLayout, Demonstration, Frame
+
+_D = _genlfd.TPGMM_DEFAULTS
 from genlfd._params import Params, as_float, as_int
 from genlfd.errors import InvalidInput, NotFittedError
 
@@ -90,11 +92,12 @@ class TPGMM(Params):
 
     _PARAMS = _PARAMS
 
-    def __init__(self, n_components: int = 4, *, reg: float = 1e-8, tol: float = 1e-5,
-                 min_iter: int = 5, max_iter: int = 100, init: str = "time",
-                 smoothing: bool = False, smoothing_window: int = 3,
-                 smoothing_weight: float = 0.5, order: str = "gmr-then-product",
-                 random_state: Optional[int] = 0):
+    # Defaults are the C++ TPGMMOptions' (genlfd/tpgmm.hpp), read from the core: written once.
+    def __init__(self, n_components: int = _D["n_components"], *, reg: float = _D["reg"], tol: float = _D["tol"],
+                 min_iter: int = _D["min_iter"], max_iter: int = _D["max_iter"], init: str = _D["init"],
+                 smoothing: bool = _D["smoothing"], smoothing_window: int = _D["smoothing_window"],
+                 smoothing_weight: float = _D["smoothing_weight"], order: str = _D["order"],
+                 random_state: Optional[int] = _D["random_state"]):
         self.n_components = n_components
         self.reg = reg
         self.tol = tol

@@ -12,6 +12,7 @@ from genlfd.frames_from_images.candidates import check_image
 from genlfd.errors import InvalidInput
 
 _vision = _genlfd.vision
+_L = _vision.LocaliserOptions()
 
 
 @dataclass
@@ -83,9 +84,11 @@ class Localiser:
         Camera of the new images (default: the demonstrations').
     """
 
-    def __init__(self, groups, group_ids: Optional[Iterable[int]] = None, *, ratio: float = 0.6,
-                 max_members_per_group: int = 20, inlier_distance_m: float = 0.004, inlier_angle_deg: float = 15.0,
-                 min_inliers: int = 1, use_flann: bool = True, seed: int = 0, camera=None):
+    # Defaults are the C++ LocaliserOptions' (genlfd/localisation.hpp), read from the core.
+    def __init__(self, groups, group_ids: Optional[Iterable[int]] = None, *, ratio: float = _L.ratio,
+                 max_members_per_group: int = _L.max_members_per_group,
+                 inlier_distance_m: float = _L.inlier_distance_m, inlier_angle_deg: float = _L.inlier_angle_deg,
+                 min_inliers: int = _L.min_inliers, use_flann: bool = _L.use_flann, seed: int = _L.seed, camera=None):
         self.groups = groups
         frames = groups.frames
         self.camera = frames.camera if camera is None else camera
