@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
+#include <sys/stat.h>
 
 #include "genlfd/errors.hpp"
 #include "json_reader.hpp"
@@ -218,12 +219,18 @@ void save_model(const TPGMM& model, const std::string& path) {
   write_file_atomically(path, model_to_json(model) + '\n');
 }
 
-TPGMM load_model(const std::string& path) {
+std::string read_model_file(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw ModelFormatError(path + ": cannot open model file (" + std::strerror(errno) + ")");
+  if (!S_ISREG(st.st_mode)) throw InvalidInput(path + " is not a regular file (a folder, FIFO or device); give a model file");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw ModelFormatError(path + ": cannot open model file (" + std::strerror(errno) + ")");
   std::stringstream ss;
   ss << f.rdbuf();
-  return model_from_json(ss.str(), path);
+  return ss.str();
 }
+
+TPGMM load_model(const std::string& path) { return model_from_json(read_model_file(path), path); }
 
 }  // namespace genlfd

@@ -250,12 +250,6 @@ void save_ring_model(const RingTPGMM& model, const std::string& path) {
   write_file_atomically(path, ring_model_to_json(model) + '\n');
 }
 
-RingTPGMM load_ring_model(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw ModelFormatError(path + ": cannot open model file (" + std::strerror(errno) + ")");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ring_model_from_json(ss.str(), path);
-}
+RingTPGMM load_ring_model(const std::string& path) { return ring_model_from_json(read_model_file(path), path); }
 
 }  // namespace genlfd

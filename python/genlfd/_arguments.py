@@ -16,3 +16,31 @@ def seed(text: str) -> int:
     if not 0 <= value <= MAX_SEED:
         raise argparse.ArgumentTypeError(f"must be an integer from 0 to {MAX_SEED}, got {text}")
     return value
+
+
+def output_folder(path) -> "Path":
+    """An output folder the command may create or fill: refused by name before any work when it
+    is an existing file, the file system's root or the home folder itself, or a name too long."""
+    import os
+    from pathlib import Path
+
+    from genlfd.errors import InvalidInput
+
+    def exists(p: Path) -> bool:
+        try:
+            return p.exists()
+        except OSError:  # a name too long to stat
+            return False
+
+    path = Path(path)
+    existing = next((p for p in path.parents if exists(p)), Path("."))
+    limit = os.pathconf(existing, "PC_NAME_MAX")
+    long = [part for part in path.parts if len(os.fsencode(part)) > limit]
+    if long:
+        raise InvalidInput(f"{path}: the name {long[0][:40]}... is {len(long[0])} characters, at most {limit} fit")
+    if path.exists() and not path.is_dir():
+        raise InvalidInput(f"{path} is a file; give a folder to write into (it is created if needed)")
+    resolved = path.resolve()
+    if resolved == Path(resolved.anchor) or resolved == Path.home().resolve():
+        raise InvalidInput(f"{path} is {resolved}; give a folder of its own (e.g. {path / 'genlfd-out'})")
+    return path

@@ -31,10 +31,22 @@ class Params:
 
 
 def as_int(value: Any, name: str) -> int:
-    """``value`` as an int; bools and floats are refused (they are usually a mistake)."""
+    """``value`` as an int that fits the core's 64-bit integers; bools and floats are refused
+    (they are usually a mistake)."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise InvalidInput(f"{name}: expected an integer, got {value!r}")
+    if not -2 ** 63 <= int(value) < 2 ** 63:
+        raise InvalidInput(f"{name}: {value} does not fit a 64-bit integer")
     return int(value)
+
+
+def as_path(value: Any, name: str = "path") -> str:
+    """A file name as a string (str or os.PathLike), or InvalidInput."""
+    import os
+
+    if not isinstance(value, (str, os.PathLike)):
+        raise InvalidInput(f"{name}: expected a file name, got {type(value).__name__}")
+    return os.fspath(value)
 
 
 def as_float(value: Any, name: str) -> float:

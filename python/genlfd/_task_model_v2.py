@@ -35,6 +35,8 @@ def load(path) -> dict:
         doc = json.loads(path.read_text())
     except (UnicodeDecodeError, json.JSONDecodeError) as e:
         raise ModelFormatError(f"{path}: not a JSON task model ({e})") from None
+    except RecursionError:
+        raise ModelFormatError(f"{path}: nested too deeply to be a task model") from None
     if not isinstance(doc, dict):
         raise ModelFormatError(f"{path}: top level must be a JSON object")
     fmt = doc.get("format")

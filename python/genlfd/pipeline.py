@@ -152,6 +152,11 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
         raise InvalidInput(f"model must be 'tpgmm' or 'ring', got {model!r}")
     if isinstance(n_components, bool) or not isinstance(n_components, (int, np.integer)) or n_components < 1:
         raise InvalidInput(f"components must be a positive integer, got {n_components!r}")
+    k = n_relevant
+    if k != "auto" and (isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1):
+        raise InvalidInput(f"n_relevant must be a positive integer or 'auto', got {k!r}")
+    if isinstance(min_group_size, bool) or not isinstance(min_group_size, (int, np.integer)) or min_group_size < 1:
+        raise InvalidInput(f"min_group_size must be a positive integer (1 = any group), got {min_group_size!r}")
     ds = load_demonstrations(folder)
     tr = _training(ds, folder)
     if frames is None:
@@ -170,6 +175,7 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
             dropped = {}
     cols = _path_columns(tr)
     paths = [np.asarray(p, float)[:, cols] for p in tr.paths]
+    _refuse_identical(paths, tr, folder)
     summary: dict = {"folder": str(folder), "task": ds.name, "frames": frames, "model": model,
                      "n_components": int(n_components), "training": list(tr.indices), "seed": int(seed),
                      "dropped_inconsistent": dropped}
@@ -201,9 +207,9 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
                        matches_per_image=list(cand.matches_per_image), depth=bool(use_depth),
                        leads=[s.name for s in specs], hand=hand_poses is not None)
         image = ImageFrames(groups, {}, rule, use_depth)
-    k = n_relevant
-    if k != "auto" and (isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1):
-        raise InvalidInput(f"n_relevant must be a positive integer or 'auto', got {k!r}")
+    if k != "auto" and k > len(specs):
+        raise InvalidInput(f"n_relevant {k} is more than the {len(specs)} candidate frames found "
+                           f"({', '.join(s.name for s in specs)}); ask for at most {len(specs)} or 'auto'")
     demos = _demonstrations(paths, all_poses, specs)
     decided = False  # orientations chosen together with the relevant frames
     if k == "auto" or k < len(specs):
@@ -244,6 +250,16 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
     summary["frames_used"] = [s.to_dict() for s in specs]
     task_model.info = {k: v for k, v in summary.items() if k != "frames_used"}
     return task_model, summary
+
+
+def _refuse_identical(paths, tr, folder) -> None:
+    """Demonstrations that repeat one path in one scene teach nothing about how the path depends
+    on the scene; a model fitted to them looks perfect and fails everywhere else."""
+    first = paths[0]
+    same = [i for i, p in zip(tr.indices, paths) if p.shape == first.shape and np.allclose(p, first, rtol=0, atol=1e-9)]
+    if len(same) == len(paths):
+        raise InvalidInput(f"{folder}: the {len(paths)} training demonstrations {list(tr.indices)} are all the same "
+                           "path; record each one in a scene with the objects moved")
 
 
 def _in_sample_search(demos, specs, k, n_components: int, seed: int, summary: dict, widen: bool) -> list:

@@ -15,7 +15,7 @@ import numpy as np
 
 from genlfd import _genlfd
 from genlfd._genlfd import DataLayout, Frame
-from genlfd._params import Params
+from genlfd._params import Params, as_path
 from genlfd.errors import InvalidInput, NotFittedError
 from genlfd.tpgmm import TPGMM, _as_demonstrations
 
@@ -267,7 +267,7 @@ class RingTPGMM(Params):
     @classmethod
     def load(cls, path) -> "RingTPGMM":
         """Read a file written by :meth:`save`; validated (raises ModelFormatError)."""
-        return cls.from_core(_genlfd.RingTPGMMCore.load(os.fspath(path)))
+        return cls.from_core(_genlfd.RingTPGMMCore.load(as_path(path)))
 
     @classmethod
     def from_core(cls, core) -> "RingTPGMM":

@@ -16,7 +16,7 @@ from genlfd import _genlfd
 from genlfd._genlfd import DataLayout, Demonstration, Frame
 
 _D = _genlfd.TPGMM_DEFAULTS
-from genlfd._params import Params, as_float, as_int
+from genlfd._params import Params, as_float, as_int, as_path
 from genlfd.errors import InvalidInput, NotFittedError
 
 __all__ = ["TPGMM"]
@@ -243,7 +243,7 @@ class TPGMM(Params):
         genlfd.errors.ModelFormatError
             Missing/truncated/edited file or a newer format version.
         """
-        return cls.from_core(_genlfd.TPGMMCore.load(os.fspath(path)))
+        return cls.from_core(_genlfd.TPGMMCore.load(as_path(path)))
 
     @classmethod
     def from_parameters(cls, priors, means, covariances, layout: DataLayout, *, time_grid=None,

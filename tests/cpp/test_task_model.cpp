@@ -241,11 +241,16 @@ TEST_CASE("image task model on a thesis task: save/load keeps localisation, 8 th
   CHECK(again.values == serial.values);
   CHECK(again.frames.poses == serial.frames.poses);
 
+  // OpenCV's own pool at one thread: each call then runs on its caller's thread only, which is
+  // what ThreadSanitizer (make sanitize) can follow; uninstrumented OpenCV workers it cannot.
+  const int opencv_threads = cv::getNumThreads();
+  cv::setNumThreads(1);
   std::vector<TaskPath> results(8);
   std::vector<std::thread> threads;
   for (int k = 0; k < 8; ++k)
     threads.emplace_back([&, k] { results[k] = k % 2 ? tm.reproduce(scene) : tm.reproduce(tm.locate(scene)); });
   for (auto& t : threads) t.join();
+  cv::setNumThreads(opencv_threads);
   for (const auto& r : results) {
     CHECK(r.values == serial.values);
     CHECK(r.frames.poses == serial.frames.poses);

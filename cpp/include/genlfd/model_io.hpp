@@ -24,6 +24,11 @@ void save_model(const TPGMM& model, const std::string& path);
 /// @throws ModelFormatError if the file is missing, unreadable, truncated or invalid
 TPGMM load_model(const std::string& path);
 
+/// The bytes of a model file. Only a regular file is opened (a FIFO would block the reader).
+/// @throws ModelFormatError if it is missing or unreadable; InvalidInput if it is a folder, a
+///         FIFO or a device
+std::string read_model_file(const std::string& path);
+
 /// Writes `text` to a temporary file in the directory of `path`, then renames it over `path`, so
 /// readers never see a half-written file (every genlfd model file is saved this way).
 /// @throws InvalidInput naming `path` (message starts "save: ") if it cannot be written

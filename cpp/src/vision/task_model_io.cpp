@@ -11,8 +11,6 @@
 #include <array>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
 namespace genlfd {
 namespace {
@@ -440,12 +438,7 @@ TaskModel TaskModel::load(const std::string& path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0)
     throw ModelFormatError(path + ": model file does not exist (train one with 'genlfd train DIR -o " + path + "')");
-  if (!S_ISREG(st.st_mode)) throw InvalidInput(path + " is not a regular file (a folder, FIFO or device); give a model file");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw ModelFormatError(path + ": cannot open (" + std::strerror(errno) + ")");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return from_bytes(ss.str(), path);
+  return from_bytes(read_model_file(path), path);
 }
 
 Camera camera_from_json(const std::string& text, const std::string& source) {

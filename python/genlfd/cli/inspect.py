@@ -185,5 +185,7 @@ def inspect_folder(folder: Path, output: Path, detector: str = "sift", rule: str
 
 
 def main(args: argparse.Namespace) -> int:
-    inspect_folder(args.folder, args.output, args.detector, args.rule)
+    from genlfd._arguments import output_folder
+
+    inspect_folder(args.folder, output_folder(args.output), args.detector, args.rule)
     return 0

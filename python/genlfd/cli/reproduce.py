@@ -54,6 +54,9 @@ def main(args: argparse.Namespace) -> int:
 
     if (args.image is None) == (not args.frame):
         raise InvalidInput("give either --image IMG (image frames) or --frame NAME=x,y,angle ... (known frames)")
+    if args.depth is not None and args.image is None:
+        raise InvalidInput("--depth goes with --image (the depth of that image); known frames (--frame) read no "
+                           "image or depth")
     known = None
     if args.frame:
         known = {}

@@ -37,7 +37,10 @@ def main(args: argparse.Namespace) -> int:
     from genlfd.sim.tasks import get_task
     from genlfd.sim.teacher import record_demonstrations
 
+    from genlfd._arguments import output_folder
+
     task = get_task(args.task)
+    output_folder(args.output)  # before the simulator starts
     start = time.perf_counter()
     bar = ProgressBar(args.demos)
     bar.set_stage(f"teaching {task.name}")

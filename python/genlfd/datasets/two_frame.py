@@ -29,6 +29,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from genlfd.errors import InvalidInput
+
 VARIANTS = ("OF-OF", "OF-OLF", "OLF-OLF")
 EXTRA_DIMS = ("z", "g")
 _DENSE = 4000  # samples of the curve before resampling at constant speed
@@ -190,14 +192,14 @@ def make_two_frame_task(
     SyntheticTask
     """
     if variant not in VARIANTS:
-        raise ValueError(f"variant must be one of {VARIANTS}, got {variant!r}")
+        raise InvalidInput(f"variant must be one of {VARIANTS}, got {variant!r}")
     if n_demos < 1 or n_steps < 2:
-        raise ValueError(f"need n_demos >= 1 and n_steps >= 2, got {n_demos} and {n_steps}")
+        raise InvalidInput(f"need n_demos >= 1 and n_steps >= 2, got {n_demos} and {n_steps}")
     if not 0.0 < slit_length < 0.5:
-        raise ValueError(f"slit_length is a fraction of the frame distance in (0, 0.5), got {slit_length}")
+        raise InvalidInput(f"slit_length is a fraction of the frame distance in (0, 0.5), got {slit_length}")
     extra = tuple(extra)
     if extra not in [(), ("z",), ("g",), ("z", "g")]:
-        raise ValueError(f"extra must list 'z' and/or 'g' in that order, got {extra}")
+        raise InvalidInput(f"extra must list 'z' and/or 'g' in that order, got {extra}")
     rng = np.random.default_rng(random_state)
     scales = _pair(scale, float)
     reflects = _pair(reflect, bool)
@@ -265,7 +267,7 @@ def make_demonstration(path: np.ndarray, A: np.ndarray, b: np.ndarray):
 def _pair(value, kind):
     if isinstance(value, (tuple, list, np.ndarray)):
         if len(value) != 2:
-            raise ValueError(f"expected one value or one per frame (2), got {value!r}")
+            raise InvalidInput(f"expected one value or one per frame (2), got {value!r}")
         return (kind(value[0]), kind(value[1]))
     return (kind(value), kind(value))
 

@@ -35,6 +35,9 @@ def read_index(folder: Path) -> dict[str, Any]:
         raise ModelFormatError(f"{p}: cannot be read ({e})") from None
     except json.JSONDecodeError as e:
         raise ModelFormatError(f"{p}: not valid JSON (line {e.lineno}, column {e.colno}: {e.msg})") from None
+    except RecursionError:  # Python's decoder recurses once per nesting level
+        raise ModelFormatError(f"{p}: nested too deeply to be a task index (arrays or objects inside each other "
+                               "thousands of levels deep)") from None
     if not isinstance(data, dict):
         raise ModelFormatError(f"{p}: must hold a JSON object, got {type(data).__name__}")
     return data

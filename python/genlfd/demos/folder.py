@@ -108,8 +108,12 @@ def read_demo_folder(folder: Path, data: dict[str, Any]) -> DemonstrationSet:
     training = data.get("training", indices)
     validation = data.get("validation", [])
     for field, lst in (("training", training), ("validation", validation)):
-        if not isinstance(lst, list) or not all(isinstance(i, int) and i in indices for i in lst):
+        if not isinstance(lst, list) or not all(isinstance(i, int) and not isinstance(i, bool) and i in indices
+                                                for i in lst):
             raise ModelFormatError(f"{where}: '{field}' must list demonstration numbers among {indices}, got {lst!r}")
+        if len(set(lst)) != len(lst):
+            twice = sorted({i for i in lst if lst.count(i) > 1})
+            raise ModelFormatError(f"{where}: '{field}' lists demonstration(s) {twice} more than once")
     if set(training) & set(validation):
         raise ModelFormatError(f"{where}: demonstrations {sorted(set(training) & set(validation))} are both "
                                "training and validation")

@@ -29,6 +29,9 @@ def _indices(value: Any, field: str, where: Path) -> list[int]:
         value = [value]
     if not isinstance(value, list) or not all(isinstance(i, int) and not isinstance(i, bool) for i in value):
         raise ModelFormatError(f"{where}: '{field}' must be demonstration numbers, got {value!r}")
+    if len(set(value)) != len(value):
+        raise ModelFormatError(f"{where}: '{field}' lists demonstration(s) "
+                               f"{sorted({i for i in value if value.count(i) > 1})} more than once")
     return list(value)
 
 

@@ -1,0 +1,159 @@
+"""The bad-input catalogue (../shared/notes/bad-inputs-found.md): each case that once crashed, hung
+or gave a silently wrong result, with the typed error (or, for the CLI, exit code 2 and one line
+without a traceback) it gets now. Cases by family: model files, demonstration folders, parameters,
+numpy inputs, odd paths."""
+
+import json
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("genlfd._genlfd")
+import genlfd  # noqa: E402
+
+if not hasattr(genlfd._genlfd, "vision"):
+    pytest.skip("needs the vision build", allow_module_level=True)
+
+from genlfd.cli import main  # noqa: E402
+from genlfd.datasets import make_two_frame_task  # noqa: E402
+from genlfd.datasets.scenes import make_scenes, write_scene_demos  # noqa: E402
+from genlfd.errors import GenlfdError, InvalidInput, ModelFormatError  # noqa: E402
+from genlfd.pipeline import train  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory):
+    return write_scene_demos(tmp_path_factory.mktemp("demos") / "scenes", make_scenes(n_images=5, n_objects=2, seed=3))
+
+
+@pytest.fixture(scope="module")
+def known_model(folder, tmp_path_factory):
+    out = tmp_path_factory.mktemp("m") / "known.model"
+    assert main(["train", str(folder), "-o", str(out), "--frames", "known"]) == 0
+    return out
+
+
+def one_line_error(capsys, argv) -> str:
+    code = main(argv)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "Traceback" not in err[0], (code, err)
+    return err[0]
+
+
+def _copy_with(folder: Path, tmp_path: Path, edit) -> Path:
+    dst = tmp_path / "edited"
+    shutil.copytree(folder, dst)
+    doc = json.loads((dst / "task.json").read_text())
+    edit(doc)
+    (dst / "task.json").write_text(json.dumps(doc))
+    return dst
+
+
+# --- model files -------------------------------------------------------------------------------
+def test_M41_random_bytes_as_a_tpgmm_file_is_a_model_format_error(tmp_path):
+    bad = tmp_path / "random.json"
+    bad.write_bytes(bytes(np.random.default_rng(0).integers(0, 256, 4000, dtype=np.uint8)))
+    with pytest.raises(ModelFormatError):
+        genlfd.TPGMM.load(bad)
+
+
+def test_H04_a_fifo_is_refused_without_blocking(tmp_path):
+    os.mkfifo(tmp_path / "fifo")
+    for load in (genlfd.TPGMM.load, genlfd.RingTPGMM.load, genlfd.TaskModel.load):
+        with pytest.raises(InvalidInput, match="not a regular file"):
+            load(tmp_path / "fifo")
+
+
+def test_N33_a_path_that_is_not_a_path(tmp_path):
+    with pytest.raises(InvalidInput, match="expected a file name"):
+        genlfd.TPGMM.load(None)
+
+
+def test_M19_json_nested_deep_in_a_task_index_is_named(folder, tmp_path, capsys):
+    dst = tmp_path / "deep"
+    shutil.copytree(folder, dst)
+    (dst / "task.json").write_text("[" * 100000 + "]" * 100000)
+    assert "nested too deeply" in one_line_error(capsys, ["train", str(dst), "-o", str(tmp_path / "m.model")])
+
+
+# --- demonstration folders ---------------------------------------------------------------------
+def test_D15b_a_training_index_listed_twice_is_refused(folder, tmp_path):
+    dst = _copy_with(folder, tmp_path, lambda d: d.update(training=[1, 1, 2, 3]))
+    with pytest.raises(ModelFormatError, match=r"lists demonstration\(s\) \[1\] more than once"):
+        train(dst, frames="known")
+
+
+def test_D15_identical_demonstrations_are_refused_with_the_reason(folder, tmp_path):
+    def same(doc):
+        first = doc["demonstrations"][0]
+        doc["demonstrations"] = [dict(first, index=i + 1) for i in range(len(doc["demonstrations"]))]
+        doc.pop("training", None)
+        doc.pop("validation", None)
+    dst = _copy_with(folder, tmp_path, same)
+    with pytest.raises(InvalidInput, match="all the same path"):
+        train(dst, frames="image")
+
+
+# --- parameters --------------------------------------------------------------------------------
+def test_P04_more_relevant_frames_than_candidates(folder):
+    with pytest.raises(InvalidInput, match="more than the 2 candidate frames"):
+        train(folder, frames="known", n_relevant=5)
+
+
+@pytest.mark.parametrize("size", [0, -4])
+def test_P09_min_group_size_below_one(folder, size, capsys):
+    msg = one_line_error(capsys, ["train", str(folder), "-o", "/tmp/unused.model", "--min-group-size", str(size)])
+    assert "min_group_size must be a positive integer" in msg
+
+
+def test_N07b_random_state_beyond_64_bits():
+    demos = make_two_frame_task("OF-OF", n_demos=3, random_state=0).demonstrations
+    with pytest.raises(InvalidInput, match="64-bit"):
+        genlfd.TPGMM(random_state=2 ** 70).fit(demos)
+
+
+@pytest.mark.parametrize("kwargs", [dict(n_demos=0), dict(variant="bogus")])
+def test_N38_dataset_arguments_raise_genlfd_errors(kwargs):
+    args = dict(variant="OF-OF", n_demos=3) | kwargs
+    variant = args.pop("variant")
+    with pytest.raises(GenlfdError):
+        make_two_frame_task(variant, **args)
+
+
+def test_I18_depth_with_a_known_frame_model(known_model, tmp_path, capsys):
+    np.save(tmp_path / "d.npy", np.ones((480, 640)))
+    msg = one_line_error(capsys, ["reproduce", str(known_model), "--frame", "object0=0,0,0", "--frame",
+                                  "object1=0.1,0,0", "--depth", str(tmp_path / "d.npy")])
+    assert "read no image or depth" in msg
+
+
+def test_N23c_reproducing_outside_the_trained_time_range(known_model):
+    from genlfd.pipeline import regress
+
+    tm = genlfd.TaskModel.load(known_model)
+    with pytest.raises(InvalidInput, match="trained time range"):
+        regress(tm, np.zeros((2, 3)), t=[1000.0])
+
+
+# --- odd paths ---------------------------------------------------------------------------------
+def test_O01_a_name_too_long_is_refused_before_training(folder, tmp_path, capsys):
+    msg = one_line_error(capsys, ["train", str(folder), "-o", str(tmp_path / ("a" * 300))])
+    assert "300 characters" in msg
+
+
+def test_P22_inspect_onto_an_existing_file(folder, tmp_path, capsys):
+    (tmp_path / "file").write_text("x")
+    assert "is a file" in one_line_error(capsys, ["inspect", str(folder), "-o", str(tmp_path / "file")])
+
+
+def test_O05_inspect_into_a_folder_name_too_long(folder, tmp_path, capsys):
+    assert "characters" in one_line_error(capsys, ["inspect", str(folder), "-o", str(tmp_path / ("c" * 300))])
+
+
+@pytest.mark.parametrize("command", [["inspect", "FOLDER", "-o", "/"], ["teach", "-o", "/"]])
+def test_writing_into_the_root_is_refused(folder, command, capsys):
+    argv = [str(folder) if a == "FOLDER" else a for a in command]
+    assert "a folder of its own" in one_line_error(capsys, argv)
