@@ -1,9 +1,13 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
+# Catch2's main, compiled once for every test executable (it is the slowest file to compile).
+add_library(genlfd_catch_main OBJECT main.cpp)
+target_link_libraries(genlfd_catch_main PRIVATE Catch2::Catch2)
+
 # One executable per area keeps a broken area from hiding the others' results.
 function(genlfd_add_test name)
-  add_executable(${name} main.cpp ${ARGN})
+  add_executable(${name} $<TARGET_OBJECTS:genlfd_catch_main> ${ARGN})
   target_link_libraries(${name} PRIVATE genlfd::genlfd Catch2::Catch2)
   target_compile_definitions(${name} PRIVATE GENLFD_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
   catch_discover_tests(${name})

@@ -157,3 +157,41 @@ def test_O05_inspect_into_a_folder_name_too_long(folder, tmp_path, capsys):
 def test_writing_into_the_root_is_refused(folder, command, capsys):
     argv = [str(folder) if a == "FOLDER" else a for a in command]
     assert "a folder of its own" in one_line_error(capsys, argv)
+
+
+# --- faces -------------------------------------------------------------------------------------
+def test_the_progress_bar_stops_where_the_run_stopped_and_writes_lines_into_logs():
+    import io
+
+    from genlfd.sim.progress import ProgressBar
+
+    log = io.StringIO()
+    bar = ProgressBar(10, stream=log)
+    bar.set_stage("teaching")
+    with pytest.raises(KeyboardInterrupt):
+        try:
+            bar.advance(3)
+            raise KeyboardInterrupt
+        finally:
+            bar.close()
+    text = log.getvalue()
+    assert "\r" not in text and "100%" not in text
+    assert text.splitlines()[-1].lstrip().startswith("30%") and "stopped (KeyboardInterrupt)" in text
+    done = io.StringIO()
+    ok = ProgressBar(4, stream=done)
+    ok.advance(4, "work")
+    ok.close()
+    assert done.getvalue().splitlines()[-1].lstrip().startswith("100%")
+
+
+def test_version_flag(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["--version"])
+    assert info.value.code == 0 and capsys.readouterr().out.strip() == f"genlfd {genlfd.__version__}"
+
+
+def test_reproduce_dash_output_is_stdout(known_model, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["reproduce", str(known_model), "--frame", "object0=0,0,0", "--frame", "object1=0.1,0,0",
+                 "-o", "-"]) == 0
+    assert capsys.readouterr().out.startswith("t,x,y,z,g\n") and not (tmp_path / "-").exists()

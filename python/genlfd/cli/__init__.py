@@ -19,6 +19,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="genlfd",
         description="Teach a robot a task from a few demonstrations (TP-GMM with frames found in images).",
     )
+    from genlfd import __version__
+
+    parser.add_argument("--version", action="version", version=f"genlfd {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for info in sorted(pkgutil.iter_modules(__path__), key=lambda i: i.name):
         if info.name.startswith("_"):

@@ -20,7 +20,7 @@ def register(subparsers) -> None:
     p.add_argument("--depth", type=Path, help="optional depth image (.npy, metres along the optical axis)")
     p.add_argument("--frame", action="append", default=[], metavar="NAME=x,y,angle",
                    help="a known frame's pose (metres, metres, radians); repeat for every frame")
-    p.add_argument("-o", "--output", type=Path, help="CSV file to write (default: print to stdout)")
+    p.add_argument("-o", "--output", type=Path, help="CSV file to write (default or '-': print to stdout)")
     p.set_defaults(func=main)
 
 
@@ -82,7 +82,7 @@ def main(args: argparse.Namespace) -> int:
     text = path_csv(path)
     frames = ", ".join(f"{n} ({x:.3f}, {y:.3f}, {a:.2f} rad{'' if s else ', inferred'})"
                        for n, (x, y, a), s in zip(found.names, found.poses, found.seen))
-    if args.output is None:
+    if args.output is None or str(args.output) == "-":  # "-o -" is stdout, as for most tools
         sys.stdout.write(text)
         print(f"frames: {frames}", file=sys.stderr)
     else:

@@ -1,4 +1,8 @@
-"""A plain-text progress bar on stderr (no dependency): ``[#####.....]  42%  12/45 stage``."""
+"""A plain-text progress bar on stderr (no dependency): ``[#####.....]  42%  12/45 stage``.
+
+On a terminal it redraws one line; into a log or a pipe it writes one plain line per stage
+instead (no carriage-return frames). A run that stops on an error or Ctrl-C is drawn where it
+stopped, not as 100 %."""
 
 from __future__ import annotations
 
@@ -29,6 +33,8 @@ class ProgressBar:
         self.stage = ""
         self.start = time.perf_counter()
         self._last = -1
+        isatty = getattr(self.stream, "isatty", None)
+        self.tty = bool(isatty and isatty())
 
     def advance(self, units: float = 1.0, stage: str | None = None) -> None:
         self.done = min(self.total, self.done + units)
@@ -50,13 +56,26 @@ class ProgressBar:
             return
         self._last = key
         elapsed = time.perf_counter() - self.start
+        if not self.tty:
+            if force or key[2] != getattr(self, "_logged_stage", None):  # one line per stage in a log
+                self._logged_stage = key[2]
+                self.stream.write(f"{frac * 100:3.0f}% {elapsed:5.1f} s  {self.stage}\n")
+                self.stream.flush()
+            return
         bar = "#" * filled + "." * (self.width - filled)
         self.stream.write(f"\r[{bar}] {frac * 100:3.0f}% {elapsed:5.1f} s  {self.stage:<40.40}")
         self.stream.flush()
 
     def close(self) -> None:
-        if self.enabled:
+        """End the bar: at 100 % when the run finished, where it was when an exception (an error,
+        Ctrl-C) is propagating through the caller's ``finally``."""
+        if not self.enabled:
+            return
+        if sys.exc_info()[0] is None:
             self.done = self.total
-            self._draw(force=True)
+        else:
+            self.stage = f"stopped ({sys.exc_info()[0].__name__})"
+        self._draw(force=True)
+        if self.tty:
             self.stream.write("\n")
-            self.stream.flush()
+        self.stream.flush()
