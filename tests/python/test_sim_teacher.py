@@ -144,3 +144,60 @@ def test_existing_folder_is_not_overwritten_silently(scene, tmp_path):
     record_demonstrations(TASK, tmp_path / "d", 1, seed=1, scene=scene)
     with pytest.raises(InvalidInput, match="already holds"):
         record_demonstrations(TASK, tmp_path / "d", 1, seed=1, scene=scene)
+
+
+def test_a_stopped_recording_goes_on_where_it_stopped(scene, tmp_path):
+    """Killed after two demonstrations (and, the worst case, before the first one), the same
+    request goes on: the finished demonstrations are kept and the scenes continue, so the result
+    equals an uninterrupted recording."""
+    from genlfd.demos import load_demonstrations
+
+    def stop_after(n):
+        def progress(done, total):
+            if done == n:
+                raise KeyboardInterrupt
+        return progress
+
+    out = tmp_path / "resumed"
+    with pytest.raises(KeyboardInterrupt):
+        record_demonstrations(TASK, out, 2, seed=4, scene=scene, n_validation=1, progress=stop_after(2))
+    record_demonstrations(TASK, out, 2, seed=4, scene=scene, n_validation=1, resume=True)
+    straight = tmp_path / "straight"
+    record_demonstrations(TASK, straight, 2, seed=4, scene=scene, n_validation=1)
+    a, b = load_demonstrations(out), load_demonstrations(straight)
+    assert a.training == [1, 2] and a.validation == [3] and b.training == [1, 2] and b.validation == [3]
+    for p, q in zip(a.paths, b.paths):
+        np.testing.assert_array_equal(p, q)
+    empty = tmp_path / "empty"
+    with pytest.raises(KeyboardInterrupt):
+        _stop_before_first(empty, scene)
+    record_demonstrations(TASK, empty, 1, seed=4, scene=scene, resume=True)
+    assert len(load_demonstrations(empty).paths) == 1
+    with pytest.raises(InvalidInput, match="--seed 4 to go on"):
+        record_demonstrations(TASK, out, 2, seed=5, scene=scene, resume=True)
+
+
+def _stop_before_first(folder, scene):
+    """A recording killed after its folder was made, before any demonstration."""
+    from genlfd.sim.recording import open_folder
+
+    open_folder(folder, TASK, scene.camera, 4)
+    raise KeyboardInterrupt
+
+
+def test_overwrite_replaces_the_old_set_only_when_the_new_one_is_complete(scene, tmp_path):
+    from genlfd.demos import load_demonstrations
+
+    out = tmp_path / "d"
+    record_demonstrations(TASK, out, 1, seed=1, scene=scene)
+    before = load_demonstrations(out).paths[0]
+
+    def stop(done, total):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        record_demonstrations(TASK, out, 2, seed=2, scene=scene, overwrite=True, progress=stop)
+    np.testing.assert_array_equal(load_demonstrations(out).paths[0], before)  # the old set is intact
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d"]  # and the half-made one is gone
+    record_demonstrations(TASK, out, 2, seed=2, scene=scene, overwrite=True)
+    assert len(load_demonstrations(out).paths) == 2 and sorted(p.name for p in tmp_path.iterdir()) == ["d"]

@@ -2,7 +2,11 @@
 
 The scripted teacher demonstrates in random scenes; each demonstration that succeeds when executed
 is written to the folder at once (task.json with the camera, demo_N.jpg, demo_N.csv, depth and the
-true frames), so the usual training commands can read it.
+true frames), so the usual training commands can read it. ``--demos N`` records N training
+demonstrations and one more kept for validation (as the thesis data do), so ``genlfd validate``
+works on a fresh recording. A recording that was stopped goes on where it stopped when the same
+command is run again; ``--overwrite`` records a new set and replaces the old one only once the new
+one is complete.
 """
 
 from __future__ import annotations
@@ -24,10 +28,13 @@ def register(subparsers) -> None:
     )
     parser.add_argument("--task", default="pick-and-place", help=f"task name (known: {', '.join(sorted(TASKS))})")
     parser.add_argument("-o", "--output", type=Path, required=True, help="demonstration folder to create")
-    parser.add_argument("--demos", type=int, default=5, help="demonstrations to record (default: %(default)s)")
+    parser.add_argument("--demos", type=int, default=5,
+                        help="training demonstrations to record, plus one for validation (default: %(default)s)")
     parser.add_argument("--seed", type=seed, default=0, help="seed of the scenes (default: %(default)s)")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet window")
-    parser.add_argument("--overwrite", action="store_true", help="replace an existing demonstration folder")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace an existing demonstration set (once the new one is complete); without it, "
+                             "a stopped recording goes on")
     parser.set_defaults(func=main)
 
 
@@ -35,6 +42,7 @@ def main(args: argparse.Namespace) -> int:
     from genlfd.sim.progress import ProgressBar
     from genlfd.sim.scene import Scene
     from genlfd.sim.tasks import get_task
+    from genlfd.demos import load_demonstrations
     from genlfd.sim.teacher import record_demonstrations
 
     from genlfd._arguments import output_folder
@@ -42,15 +50,17 @@ def main(args: argparse.Namespace) -> int:
     task = get_task(args.task)
     output_folder(args.output)  # before the simulator starts
     start = time.perf_counter()
-    bar = ProgressBar(args.demos)
+    bar = ProgressBar(args.demos + 1)
     bar.set_stage(f"teaching {task.name}")
     with Scene(gui=args.gui) as scene:
         try:
             demos = record_demonstrations(task, args.output, args.demos, args.seed, scene=scene, overwrite=args.overwrite,
+                                          n_validation=1, resume=not args.overwrite,
                                           progress=lambda d, n: bar.advance(1))
         finally:
             bar.close()
-    tried = demos[-1]["scene_index"] + 1
-    print(f"wrote {len(demos)} demonstrations of {task.name} to {args.output} "
-          f"({len(demos)} of {tried} scenes succeeded) in {time.perf_counter() - start:.1f} s")
+    ds = load_demonstrations(args.output)
+    print(f"wrote {len(demos)} demonstrations of {task.name} to {args.output} in {time.perf_counter() - start:.1f} s; "
+          f"it holds {len(ds.training)} for training {ds.training} and {len(ds.validation)} for validation "
+          f"{ds.validation}")
     return 0

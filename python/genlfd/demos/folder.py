@@ -24,6 +24,8 @@ from genlfd.errors import InvalidInput, ModelFormatError
 FORMAT = "genlfd-demos"
 VERSION = 1
 IMAGE_FORMATS = ("jpg", "png")
+# The keys of task.json the format defines; any other key is the recorder's metadata.
+_INDEX_KEYS = ("format", "name", "camera", "path_columns", "demonstrations", "training", "validation")
 _COLUMN = re.compile(r"^[a-z_][a-z0-9_]*$")
 FRAME_FIELDS = ("x", "y", "z", "angle")
 
@@ -117,11 +119,12 @@ def read_demo_folder(folder: Path, data: dict[str, Any]) -> DemonstrationSet:
     if set(training) & set(validation):
         raise ModelFormatError(f"{where}: demonstrations {sorted(set(training) & set(validation))} are both "
                                "training and validation")
-    skip = {"format", "name", "camera", "path_columns", "demonstrations", "training", "validation"}
+    skip = set(_INDEX_KEYS)
     return DemonstrationSet(name=str(data.get("name", folder.name)), indices=indices, images=images, paths=paths,
                             columns=columns, camera=camera, training=list(training), validation=list(validation),
                             known_frames=known, depth=depth, source=folder, format=f"{FORMAT}/{VERSION}",
                             metadata={k: v for k, v in data.items() if k not in skip})
+
 
 
 class DemoFolderWriter:
@@ -165,6 +168,7 @@ class DemoFolderWriter:
         self._n_samples: Optional[int] = None
         self.training: Optional[list[int]] = None
         self.validation: list[int] = []
+        self.previous_metadata: dict[str, Any] = {}
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
         except OSError as e:
@@ -191,12 +195,16 @@ class DemoFolderWriter:
     def _resume(self) -> None:
         from genlfd.demos import load_demonstrations
 
+        data = _files.read_index(self.folder)
+        #: what the folder's task.json held besides the demonstrations (a recorder's source, seed, ...)
+        self.previous_metadata = {k: v for k, v in data.items() if k not in _INDEX_KEYS}
+        if data.get("demonstrations") == [] and data.get("format") == f"{FORMAT}/{VERSION}":
+            return  # a recording stopped before its first demonstration: go on from nothing
         ds = load_demonstrations(self.folder)
         if ds.format != f"{FORMAT}/{VERSION}":
             raise InvalidInput(f"{self.folder} holds {ds.format}, not {FORMAT}/{VERSION}; cannot append to it")
         if ds.columns != self.columns or ds.camera.to_dict() != self.camera.to_dict():
             raise InvalidInput(f"{self.folder}: its camera or path columns differ from this writer's; cannot append")
-        data = _files.read_index(self.folder)
         self._entries = list(data["demonstrations"])
         self._n_samples = ds.n_samples
         self.training = list(ds.training)

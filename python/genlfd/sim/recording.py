@@ -12,15 +12,16 @@ from genlfd.observation import Observation
 PATH_COLUMNS = ("t", "x", "y", "z", "g", "yaw")
 
 
-def open_folder(folder, task, camera, seed: int, overwrite: bool = False):
-    """A ``genlfd.demos.DemoFolderWriter`` for a simulated task; fails at once if the folder is unusable."""
+def open_folder(folder, task, camera, seed: int, append: bool = False):
+    """A ``genlfd.demos.DemoFolderWriter`` for a simulated task (``append``: go on with the set
+    already there); fails at once if the folder is unusable."""
     from genlfd.demos import DemoFolderWriter
 
     return DemoFolderWriter(
-        folder, task.name, camera, columns=PATH_COLUMNS, image_format="jpg", overwrite=overwrite,
+        folder, task.name, camera, columns=PATH_COLUMNS, image_format="jpg", append=append,
         metadata={"description": task.description,
                   "source": {"generator": "genlfd teach (scripted teacher in the simulated workcell)",
-                             "task": task.name, "seed": int(seed)}},
+                             "task": task.name, "seed": int(seed), "scenes_tried": 0}},
     )
 
 

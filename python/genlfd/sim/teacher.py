@@ -116,7 +116,8 @@ def grasp_index(path: np.ndarray) -> int:
 
 
 def record_demonstrations(task: Task, folder, n_demos: int, seed: int = 0, *, scene=None, progress=None,
-                          max_attempts: Optional[int] = None, overwrite: bool = False) -> list[dict]:
+                          max_attempts: Optional[int] = None, overwrite: bool = False, n_validation: int = 0,
+                          resume: bool = False) -> list[dict]:
     """Teach ``n_demos`` successful demonstrations in random scenes and write each one at once.
 
     A demonstration is kept only if executing it in the simulator succeeds (the cube at rest in
@@ -131,38 +132,61 @@ def record_demonstrations(task: Task, folder, n_demos: int, seed: int = 0, *, sc
     folder : path or None
         Demonstration folder to create; None records in memory only.
     n_demos : int
+        Training demonstrations.
     seed : int
         Scene k is drawn from ``numpy.random.default_rng([seed, k])``.
     scene : Scene, optional
         Reused if given (else one is created and closed).
     progress : callable(done, total), optional
     overwrite : bool
-        Replace a demonstration folder already at ``folder``.
+        Replace a demonstration set already at ``folder``. The new set is recorded beside it
+        (``folder.new-PID``) and swapped in only when complete, so a kill never leaves neither.
+    n_validation : int
+        Further demonstrations kept for validation (task.json ``validation``), after the training ones.
+    resume : bool
+        Go on with a set already at ``folder`` (a recording that was stopped): keep its
+        demonstrations and continue with the next scene of the same seed.
 
     Returns
     -------
     list of dict
-        Per kept demonstration: ``path`` (200, 6: t, x, y, z, g, yaw), ``image`` (RGB),
-        ``poses`` (true object poses, distractors included), ``scene_index``.
+        Per demonstration recorded by this call: ``path`` (200, 6: t, x, y, z, g, yaw), ``image``
+        (RGB), ``poses`` (true object poses, distractors included), ``scene_index``.
     """
+    import os
+    import shutil
+    from pathlib import Path
+
     from genlfd.sim.executor import Executor
     from genlfd.sim.recording import add_demonstration, open_folder
     from genlfd.sim.scene import Scene
 
-    if int(n_demos) < 1:
-        raise InvalidInput(f"n_demos must be at least 1, got {n_demos}")
+    if int(n_demos) < 1 or int(n_validation) < 0:
+        raise InvalidInput(f"n_demos must be at least 1 and n_validation at least 0, got {n_demos}, {n_validation}")
+    total = int(n_demos) + int(n_validation)
     own = scene is None
     scene = scene or Scene()
+    staged = None
     try:
-        writer = None
+        writer, first = None, 0
         if folder is not None:
-            writer = open_folder(folder, task, scene.camera, seed, overwrite=overwrite)
+            folder = Path(folder)
+            if (folder / "task.json").exists() and not (overwrite or resume):
+                raise InvalidInput(f"{folder} already holds demonstrations: resume=True goes on with them, "
+                                   "overwrite=True replaces them once the new set is complete")
+            if overwrite and (folder / "task.json").exists():
+                staged = folder.with_name(f"{folder.name}.new-{os.getpid()}")
+                shutil.rmtree(staged, ignore_errors=True)
+            writer = open_folder(staged or folder, task, scene.camera, seed, append=resume and staged is None)
+            first = _resume_point(writer, task, seed, folder)
         teacher = ScriptedTeacher(task)
         executor = Executor(scene)
         kept: list[dict] = []
-        max_attempts = max_attempts or 3 * n_demos + 5
-        for k in range(max_attempts):
-            if len(kept) == n_demos:
+        done = len(writer.indices) if writer is not None else 0
+        max_attempts = max_attempts or 3 * total + 5
+        k = first
+        for k in range(first, first + max_attempts):
+            if done + len(kept) >= total:
                 break
             poses = task.sample(np.random.default_rng([int(seed), k]))
             scene.place(poses)
@@ -173,13 +197,39 @@ def record_demonstrations(task: Task, folder, n_demos: int, seed: int = 0, *, sc
             if not (task.success(scene) and not result.collided):
                 continue
             if writer is not None:
+                writer.metadata["source"]["scenes_tried"] = k + 1  # where a resumed recording goes on
                 add_demonstration(writer, obs, path, poses, scene, task)
             kept.append({"path": path, "image": obs.rgb, "observation": obs, "poses": poses, "scene_index": k})
             if progress:
-                progress(len(kept), n_demos)
-        if len(kept) < n_demos:
-            raise InvalidInput(f"only {len(kept)} of {n_demos} demonstrations succeeded in {max_attempts} scenes")
+                progress(done + len(kept), total)
+        if done + len(kept) < total:
+            raise InvalidInput(f"only {done + len(kept)} of {total} demonstrations succeeded in {max_attempts} scenes")
+        if writer is not None and n_validation:
+            numbers = writer.indices
+            writer.set_split(numbers[:int(n_demos)], numbers[int(n_demos):total])
+        if staged is not None:  # the new set is complete: now it replaces the old one
+            old = folder.with_name(f"{folder.name}.old-{os.getpid()}")
+            os.rename(folder, old)
+            os.rename(staged, folder)
+            shutil.rmtree(old, ignore_errors=True)
+            staged = None
         return kept
     finally:
+        if staged is not None:  # stopped before the new set was complete: the old one stays
+            shutil.rmtree(staged, ignore_errors=True)
         if own:
             scene.close()
+
+
+def _resume_point(writer, task: Task, seed: int, folder) -> int:
+    """The first scene index a recording into ``writer``'s folder goes on from (0 for a new one).
+    A folder recorded for another task or seed is refused: its scenes would not continue."""
+    if not writer.indices and not writer.previous_metadata:
+        return 0
+    source = writer.previous_metadata.get("source", {})
+    if source.get("task") != task.name or source.get("seed") != int(seed):
+        raise InvalidInput(f"{folder} holds demonstrations of task {source.get('task')!r} with seed "
+                           f"{source.get('seed')!r}; give --task {source.get('task')} --seed {source.get('seed')} "
+                           "to go on with it, or --overwrite to replace it")
+    writer.metadata["source"] = dict(source)
+    return int(source.get("scenes_tried", len(writer.indices)))
