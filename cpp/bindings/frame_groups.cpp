@@ -13,6 +13,15 @@ using namespace genlfd::vision;
 
 void bind_frame_groups(py::module_& root) {
   py::module_ m = root.def_submodule("vision", "image task parameters (genlfd::vision)");
+  static const GroupOptions kGroup;
+  py::dict group;
+  group["max_distance_std_m"] = kGroup.max_distance_std_m;
+  group["max_angle_std_deg"] = kGroup.max_angle_std_deg;
+  group["eps_start"] = kGroup.eps_start;
+  group["eps_step"] = kGroup.eps_step;
+  group["eps_max"] = kGroup.eps_max;
+  group["max_leads"] = kGroup.max_leads;
+  m.attr("GROUP_DEFAULTS") = group;
   py::enum_<GroupRule>(m, "GroupRule").value("TOLERANCE", GroupRule::Tolerance).value("THESIS", GroupRule::Thesis);
 
   py::class_<PlanarPoses>(m, "PlanarPoses")
@@ -56,9 +65,11 @@ void bind_frame_groups(py::module_& root) {
         py::gil_scoped_release release;
         return group_frames(poses, responses, o);
       },
-      py::arg("poses"), py::arg("responses"), py::arg("rule") = "tolerance", py::arg("max_distance_std_m") = 0.002,
-      py::arg("max_angle_std_deg") = 3.0, py::arg("eps_start") = 0.05, py::arg("eps_step") = 0.01,
-      py::arg("eps_max") = 0.20, py::arg("max_leads") = 25);
+      // GroupOptions' own defaults (groups.hpp), written once.
+      py::arg("poses"), py::arg("responses"), py::arg("rule") = "tolerance",
+      py::arg("max_distance_std_m") = kGroup.max_distance_std_m, py::arg("max_angle_std_deg") = kGroup.max_angle_std_deg,
+      py::arg("eps_start") = kGroup.eps_start, py::arg("eps_step") = kGroup.eps_step, py::arg("eps_max") = kGroup.eps_max,
+      py::arg("max_leads") = kGroup.max_leads);
   m.def("relative_poses", &relative_poses, py::arg("poses"), py::arg("lead"), py::arg("member"));
   m.def("fitted_lead_poses", &fitted_lead_poses, py::arg("groups"), py::arg("poses"), py::arg("group"));
 

@@ -13,6 +13,14 @@ using namespace genlfd::vision;
 
 void bind_keypoints(py::module_& root) {
   py::module_ m = root.def_submodule("vision", "image task parameters (genlfd::vision)");
+  static const DetectorOptions kDetect;
+  static const MatchOptions kMatch;
+  py::dict match;
+  match["ratio"] = kMatch.ratio;
+  match["mutual"] = kMatch.mutual;
+  match["cycle_check"] = kMatch.cycle_check;
+  match["reference"] = kMatch.reference;
+  m.attr("MATCH_DEFAULTS") = match;
   py::enum_<Detector>(m, "Detector")
       .value("SIFT", Detector::SIFT)
       .value("ORB", Detector::ORB)
@@ -47,8 +55,9 @@ void bind_keypoints(py::module_& root) {
              o.refine_angles = refine_angles;
              return KeypointDetector(o);
            }),
-           py::arg("detector") = "sift", py::arg("max_keypoints") = 0, py::arg("refine_angles") = true,
-           py::arg("blur_sigma") = 1.0)
+           // DetectorOptions' own defaults (keypoints.hpp), written once.
+           py::arg("detector") = detector_name(kDetect.detector), py::arg("max_keypoints") = kDetect.max_keypoints,
+           py::arg("refine_angles") = kDetect.refine_angles, py::arg("blur_sigma") = kDetect.blur_sigma)
       .def(
           "detect",
           [](const KeypointDetector& d, const py::array& image) {
@@ -97,8 +106,10 @@ void bind_keypoints(py::module_& root) {
         py::gil_scoped_release release;
         return find_candidate_frames(keypoints, o);
       },
-      py::arg("keypoints"), py::arg("ratio") = 0.7, py::arg("mutual") = true, py::arg("cycle_check") = true,
-      py::arg("reference") = 0, py::arg("use_flann") = true, py::arg("seed") = 0u);
+      // MatchOptions' own defaults (matching.hpp), written once; genlfd.CandidateFrames reads MATCH_DEFAULTS.
+      py::arg("keypoints"), py::arg("ratio") = kMatch.ratio, py::arg("mutual") = kMatch.mutual,
+      py::arg("cycle_check") = kMatch.cycle_check, py::arg("reference") = kMatch.reference,
+      py::arg("use_flann") = kMatch.use_flann, py::arg("seed") = kMatch.seed);
   m.def(
       "ratio_matches",
       [](const py::array& q, const py::array& t, double ratio) {

@@ -45,6 +45,15 @@ py::array_t<long long> index_rows(const std::vector<std::vector<int>>& rows, py:
 }  // namespace
 
 void bind_relevance(py::module_& m) {
+  // RelevanceOptions' own defaults (relevance.hpp), written once; genlfd.RelevantFrameSearch reads RELEVANCE_DEFAULTS.
+  static const RelevanceOptions kRel;
+  py::dict rel;
+  rel["n_relevant"] = kRel.n_relevant;
+  rel["exploration"] = kRel.exploration;
+  rel["reward_slope"] = kRel.reward_slope;
+  rel["update"] = to_string(kRel.update);
+  rel["random_state"] = kRel.random_state;
+  m.attr("RELEVANCE_DEFAULTS") = rel;
   py::class_<SubsetReproducer>(m, "SubsetReproducer", R"doc(Reproductions of the training demonstrations with any subset of frames.
 
 Each frame's GMR and world Gaussians are computed once per demonstration; a subset then costs one
@@ -102,8 +111,9 @@ product of Gaussians per time step. Use genlfd.relevance.SubsetReproducer (accep
     o.random_state = seed_of(random_state);
     py::gil_scoped_release release;
     return search_relevant_rl(rep, o);
-  }, py::arg("reproducer"), py::arg("n_relevant") = 2, py::arg("exploration") = 0.05, py::arg("reward_slope") = 5.0,
-     py::arg("n_iter") = 0, py::arg("period") = 0, py::arg("update") = "original", py::arg("random_state") = 0);
+  }, py::arg("reproducer"), py::arg("n_relevant") = kRel.n_relevant, py::arg("exploration") = kRel.exploration,
+     py::arg("reward_slope") = kRel.reward_slope, py::arg("n_iter") = kRel.n_iter, py::arg("period") = kRel.period,
+     py::arg("update") = to_string(kRel.update), py::arg("random_state") = static_cast<long long>(kRel.random_state));
   m.def("search_relevant_exhaustive", [](const SubsetReproducer& rep, int n_relevant, long long max_subsets) {
     if (max_subsets < 1) throw InvalidInput("max_subsets must be at least 1, got " + std::to_string(max_subsets));
     py::gil_scoped_release release;
@@ -127,7 +137,7 @@ product of Gaussians per time step. Use genlfd.relevance.SubsetReproducer (accep
     py::gil_scoped_release release;
     return choose_n_relevant(rep, max_relevant, tolerance, static_cast<std::uint64_t>(max_subsets), o);
   }, py::arg("reproducer"), py::arg("max_relevant") = 4, py::arg("tolerance") = 0.3, py::arg("max_subsets") = 5000,
-     py::arg("update") = "original", py::arg("random_state") = 0);
+     py::arg("update") = to_string(kRel.update), py::arg("random_state") = static_cast<long long>(kRel.random_state));
   m.def("n_subsets", &n_subsets, py::arg("n"), py::arg("k"), "C(n, k), saturating at 2**64 - 1.");
   m.def("reproduce_subset", [](const TPGMM& model, py::handle subset, py::handle frames, py::handle t) {
     // An unfitted model has no time grid; any t will do, as reproduce_subset refuses the model.

@@ -234,6 +234,11 @@ class Camera:
 
     # --- properties ---------------------------------------------------------------------------
     @property
+    def core(self):
+        """The C++ ``genlfd::Camera``."""
+        return self._cpp
+
+    @property
     def type(self) -> str:
         return str(self._spec["type"])
 

@@ -22,9 +22,7 @@ from genlfd.errors import InvalidInput
 
 HandDetection = _genlfd.HandDetection
 
-#: The image the default thresholds were set on (thesis handover images, 0.364 mm per pixel).
-REFERENCE_SIZE = (912, 1216)
-REFERENCE_METRES_PER_PIXEL = 0.00036369287121409516
+_P = _genlfd.SkinHandParams()  # the core's defaults (genlfd/hands.hpp), written once there
 
 
 class HandDetector(Protocol):
@@ -57,10 +55,11 @@ class SkinHandDetector:
         Larger images are shrunk by a whole factor to about this size first; 0 disables.
     """
 
-    def __init__(self, *, grey_world: bool = True, table_bgr: Sequence[float] = (118.9, 114.5, 116.2),
-                 y_min: float = 140.0, cr_min: float = 138.0, cr_max: float = 165.0, cb_min: float = 100.0,
-                 cb_max: float = 125.0, open_kernel: int = 5, close_kernel: int = 15, min_area: float = 15000.0,
-                 min_defect_depth: float = 10.0, max_working_pixels: float = 400000.0):
+    def __init__(self, *, grey_world: bool = _P.grey_world, table_bgr: Sequence[float] = _P.table_bgr,
+                 y_min: float = _P.y_min, cr_min: float = _P.cr_min, cr_max: float = _P.cr_max,
+                 cb_min: float = _P.cb_min, cb_max: float = _P.cb_max, open_kernel: int = _P.open_kernel,
+                 close_kernel: int = _P.close_kernel, min_area: float = _P.min_area,
+                 min_defect_depth: float = _P.min_defect_depth, max_working_pixels: float = _P.max_working_pixels):
         p = _genlfd.SkinHandParams()
         p.grey_world = bool(grey_world)
         p.table_bgr = [float(v) for v in table_bgr]
@@ -71,27 +70,25 @@ class SkinHandDetector:
         self._cpp = _genlfd.SkinHandDetector(p)
 
     @classmethod
-    def for_camera(cls, camera: Camera, *, hand_area_m2: float = 15000 * REFERENCE_METRES_PER_PIXEL ** 2,
-                   gap_depth_m: float = 10 * REFERENCE_METRES_PER_PIXEL,
-                   open_m: float = 5 * REFERENCE_METRES_PER_PIXEL, close_m: float = 15 * REFERENCE_METRES_PER_PIXEL,
+    def for_camera(cls, camera: Camera, *, hand_area_m2: Optional[float] = None, gap_depth_m: Optional[float] = None,
+                   open_m: Optional[float] = None, close_m: Optional[float] = None,
                    **colour: Any) -> "SkinHandDetector":
-        """A detector whose size thresholds are set in metres on the camera's work plane.
+        """A detector whose size thresholds are set in metres on the camera's work plane
+        (``genlfd::skin_hand_params_for_camera``).
 
         The pixel thresholds otherwise scale with the image size only, which is right for the
         thesis camera but not for a camera that sees the table at another scale (a simulator's
         640 x 480 camera sees 1.7 mm per pixel, the thesis camera 0.36 mm). The defaults are the
         thesis thresholds converted to metres (smallest hand 0.0020 m^2, finger gap 3.6 mm,
-        kernels 1.8 and 5.5 mm). ``colour`` passes the colour keywords of the constructor.
+        kernels 1.8 and 5.5 mm; ``genlfd::HandSizes``). ``colour`` passes the colour keywords
+        of the constructor.
         """
-        mpp = camera.metres_per_pixel
-        if not (mpp > 0):
-            raise InvalidInput(f"camera scale on its work plane must be > 0 m/px, got {mpp}")
-        # The C++ side multiplies lengths by sqrt(ratio) and areas by ratio.
-        ratio = camera.width * camera.height / float(REFERENCE_SIZE[0] * REFERENCE_SIZE[1])
-        root = ratio ** 0.5
-        return cls(min_area=hand_area_m2 / mpp ** 2 / ratio, min_defect_depth=gap_depth_m / mpp / root,
-                   open_kernel=max(1, round(open_m / mpp / root)), close_kernel=max(1, round(close_m / mpp / root)),
-                   **colour)
+        sizes = {k: float(v) for k, v in (("hand_area_m2", hand_area_m2), ("gap_depth_m", gap_depth_m),
+                                          ("open_m", open_m), ("close_m", close_m)) if v is not None}
+        params = _genlfd.vision.skin_hand_params_for_camera(camera.core, colour=cls(**colour)._cpp.params, **sizes)
+        out = cls.__new__(cls)
+        out._cpp = _genlfd.SkinHandDetector(params)
+        return out
 
     def detect(self, image: np.ndarray) -> list:
         """Hands in a (H, W, 3) uint8 BGR image, most confident first.

@@ -20,6 +20,8 @@ from genlfd import _genlfd
 from genlfd._params import Params, as_float, as_int
 from genlfd.errors import InvalidInput, NotFittedError
 
+_R = _genlfd.RELEVANCE_DEFAULTS  # the core's RelevanceOptions defaults
+
 __all__ = ["RelevantFrameSearch", "SubsetReproducer", "choose_n_relevant", "reproduce_subset"]
 
 METHODS = ("rl", "exhaustive", "importance")
@@ -230,9 +232,11 @@ class RelevantFrameSearch(Params):
         P.
     """
 
-    def __init__(self, n_relevant: int = 2, *, method: str = "rl", update: str = "original",
-                 exploration: float = 0.05, reward_slope: float = 5.0, n_iter: Optional[int] = None,
-                 period: Optional[int] = None, max_subsets: int = 5000, random_state: Optional[int] = 0,
+    # RL defaults are the C++ RelevanceOptions' (genlfd/relevance.hpp), read from the core.
+    def __init__(self, n_relevant: int = _R["n_relevant"], *, method: str = "rl", update: str = _R["update"],
+                 exploration: float = _R["exploration"], reward_slope: float = _R["reward_slope"],
+                 n_iter: Optional[int] = None, period: Optional[int] = None, max_subsets: int = 5000,
+                 random_state: Optional[int] = _R["random_state"],
                  max_relevant: int = 4, tolerance: float = 0.3):
         self.n_relevant = n_relevant
         self.method = method

@@ -11,6 +11,7 @@ from genlfd.camera import Camera
 from genlfd.errors import InvalidInput
 
 _vision = _genlfd.vision
+_M, _G = _vision.MATCH_DEFAULTS, _vision.GROUP_DEFAULTS  # the core's option defaults (matching.hpp, groups.hpp)
 
 DETECTORS = ("sift", "orb", "akaze")
 
@@ -84,8 +85,9 @@ class CandidateFrames:
                 self.angles[m] = kf[:, 3]
 
     @classmethod
-    def from_images(cls, images: Sequence[Any], camera: Camera, detector: str = "sift", *, ratio: float = 0.7,
-                    mutual: bool = True, cycle_check: bool = True, reference: int = 0, max_keypoints: int = 0,
+    def from_images(cls, images: Sequence[Any], camera: Camera, detector: str = "sift", *, ratio: float = _M["ratio"],
+                    mutual: bool = _M["mutual"], cycle_check: bool = _M["cycle_check"],
+                    reference: int = _M["reference"], max_keypoints: int = 0,
                     z: Optional[float] = None, keypoints: Optional[list] = None) -> "CandidateFrames":
         """Detect keypoints in every image and keep those matched in all of them.
 
@@ -169,8 +171,9 @@ class CandidateFrames:
         return _vision.PlanarPoses(np.ascontiguousarray(self.positions[..., 0]),
                                    np.ascontiguousarray(self.positions[..., 1]), np.ascontiguousarray(self.angles))
 
-    def group(self, rule: str = "tolerance", *, max_distance_std_m: float = 0.002, max_angle_std_deg: float = 3.0,
-              eps_start: float = 0.05, eps_step: float = 0.01, eps_max: float = 0.20, max_leads: int = 25):
+    def group(self, rule: str = "tolerance", *, max_distance_std_m: float = _G["max_distance_std_m"],
+              max_angle_std_deg: float = _G["max_angle_std_deg"], eps_start: float = _G["eps_start"],
+              eps_step: float = _G["eps_step"], eps_max: float = _G["eps_max"], max_leads: int = _G["max_leads"]):
         """Group redundant frames (``genlfd/groups.hpp`` states both rules).
 
         Parameters
