@@ -3,7 +3,7 @@ PY := .venv/bin/python
 BUILD := build/test
 JOBS ?= $(shell nproc)
 
-.PHONY: setup demo test sanitize clean
+.PHONY: setup demo test sanitize crash-test clean
 
 setup:
 	@bash scripts/setup.sh
@@ -17,6 +17,7 @@ test: setup
 	      -DGENLFD_BUILD_EXAMPLES=ON -DPython_EXECUTABLE=$(abspath $(PY))
 	cmake --build $(BUILD) -j $(JOBS)
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)  # C++ tests, the examples and pytest
+	$(PY) tests/crash/crash_test.py --kills 20  # SIGKILLs of teach, train and a model save (make crash-test: 100)
 
 # The C++ tests under AddressSanitizer + UndefinedBehaviorSanitizer, and the concurrency test
 # (8 threads on one TaskModel) under ThreadSanitizer. OpenCV's thread pool is set to one thread in
@@ -32,6 +33,9 @@ sanitize: setup
 	      -DCMAKE_CXX_FLAGS="-fsanitize=thread $(SAN)"
 	cmake --build build/tsan -j $(JOBS) --target test_task_model
 	TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build/tsan --output-on-failure -R "8 threads"
+
+crash-test: setup
+	$(PY) tests/crash/crash_test.py --kills 100
 
 clean:
 	rm -rf build .venv/.genlfd-package
