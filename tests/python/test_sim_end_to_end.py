@@ -7,6 +7,8 @@ import ast
 import json
 from pathlib import Path
 
+import os
+
 import numpy as np
 import pytest
 
@@ -113,8 +115,13 @@ def test_demo_run_writes_the_report(tmp_path):
     summary = run_demo(tmp_path / "report", seed=1, n_scenes=2, show_progress=False)
     index = (tmp_path / "report" / "index.html").read_text()
     assert "demos/demo_5.png" in index and "tests/scene_1.png" in index
-    for rel in ("demos/demo_1.png", "tests/scene_0.png", "summary.json", "demonstrations/task.json", "task.model"):
+    umask = os.umask(0)
+    os.umask(umask)
+    for rel in ("demos/demo_1.png", "tests/scene_0.png", "summary.json", "index.html", "demonstrations/task.json",
+                "task.model"):
         assert (tmp_path / "report" / rel).is_file(), rel
+        # every file through one atomic writer, with the umask's ordinary permissions (not 0600)
+        assert (tmp_path / "report" / rel).stat().st_mode & 0o777 == 0o666 & ~umask, rel
     assert summary["frames"] == "image" and "oracle_success_rate" in summary
 
 

@@ -9,13 +9,12 @@ from __future__ import annotations
 
 import html
 import json
-import os
-import tempfile
 from pathlib import Path
 from typing import Optional, Sequence
 
 import numpy as np
 
+from genlfd._atomic import atomic_write
 from genlfd.errors import InvalidInput
 
 # BGR colours (images are converted from RGB before drawing).
@@ -29,11 +28,8 @@ def _write_png(path: Path, bgr: np.ndarray) -> None:
 
     ok, data = cv2.imencode(".png", bgr)
     if not ok:  # pragma: no cover
-        raise RuntimeError(f"could not encode {path}")
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name, suffix=".tmp")
-    with os.fdopen(fd, "wb") as f:
-        f.write(data.tobytes())
-    os.replace(tmp, path)
+        raise InvalidInput(f"could not encode {path} as PNG")
+    atomic_write(path, data.tobytes())
 
 
 def draw_path(bgr: np.ndarray, camera, path: np.ndarray, thickness: int = 2, colour=None) -> None:
@@ -128,7 +124,7 @@ def write_sim_report(folder, camera, demos: Sequence[dict], trials: Sequence, su
         extra = "" if o.success else html.escape(o.detail)
         metrics = ", ".join(f"{k} {v * 1000:.1f} mm" for k, v in o.metrics.items() if k in ("d_start", "d_end", "d_grasp"))
         test_cells.append((name, f"scene {o.scene_index}: {verdict}. {metrics} {extra}"))
-    (folder / "summary.json").write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
+    atomic_write(folder / "summary.json", (json.dumps(summary, indent=2, sort_keys=True) + "\n").encode())
 
     def gallery(cells):
         return "\n".join(
@@ -159,10 +155,7 @@ own keypoint was hidden, found through its redundant group, is labelled "(via gr
 </body></html>
 """
     index = folder / "index.html"
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".index.html", suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(page)
-    os.replace(tmp, index)
+    atomic_write(index, page.encode())
     return index
 
 
