@@ -3,7 +3,7 @@ PY := .venv/bin/python
 BUILD := build/test
 JOBS ?= $(shell nproc)
 
-.PHONY: setup demo test sanitize crash-test clean
+.PHONY: setup demo test sanitize crash-test fuzz clean
 
 setup:
 	@bash scripts/setup.sh
@@ -33,6 +33,24 @@ sanitize: setup
 	      -DCMAKE_CXX_FLAGS="-fsanitize=thread $(SAN)"
 	cmake --build build/tsan -j $(JOBS) --target test_task_model
 	TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build/tsan --output-on-failure -R "8 threads"
+
+# libFuzzer on the model loaders (clang): FUZZ_SECONDS each from the seed corpus tests/fuzz/corpus/NAME
+# (new inputs go to build/fuzz/corpus/NAME); crash reproducers land in tests/fuzz/crashes/, to
+# commit with their fix.
+FUZZ_SECONDS ?= 300
+FUZZERS := fuzz_model fuzz_ring_model fuzz_task_model
+fuzz: setup
+	@command -v clang++ >/dev/null || { echo "fuzz: installing clang (libFuzzer)"; \
+	  $$( [ "$$(id -u)" -ne 0 ] && echo sudo ) apt-get install -y -qq --no-install-recommends clang libclang-rt-14-dev; }
+	cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+	      -DGENLFD_BUILD_FUZZERS=ON
+	cmake --build build/fuzz -j $(JOBS) --target $(FUZZERS)
+	mkdir -p tests/fuzz/crashes
+	for f in $(FUZZERS); do \
+	  mkdir -p build/fuzz/corpus/$$f && \
+	  build/fuzz/tests/fuzz/$$f -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+	      -artifact_prefix=tests/fuzz/crashes/$$f- build/fuzz/corpus/$$f tests/fuzz/corpus/$$f || exit 1; \
+	done
 
 crash-test: setup
 	$(PY) tests/crash/crash_test.py --kills 100

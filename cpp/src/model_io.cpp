@@ -104,7 +104,7 @@ TPGMM model_from_json(const std::string& text, const std::string& source) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse errors, and numbers beyond double (1e509: out_of_range)
     throw ModelFormatError(source + ": not valid JSON (truncated or edited?): " + e.what());
   }
   if (!j.is_object()) r.fail("top level", "expected a JSON object");

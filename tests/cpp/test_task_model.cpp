@@ -166,6 +166,20 @@ TEST_CASE("a model file's integers cannot wrap: n_components 2^32 + 6 in a core 
   CHECK_THROWS_WITH(model_from_json(j.dump(), "m"), Contains("must be at most"));
 }
 
+TEST_CASE("every input the fuzzers once crashed on is refused with a ModelFormatError") {
+  // tests/fuzz/crashes/NAME-*: reproducers kept with their fix (make fuzz writes new ones there).
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(GENLFD_FUZZ_CRASHES)) {
+    const std::string name = e.path().filename().string(), bytes = bytes_of(e.path());
+    INFO(name);
+    if (name.rfind("fuzz_model-", 0) == 0) CHECK_THROWS_AS(model_from_json(bytes, name), ModelFormatError);
+    if (name.rfind("fuzz_ring_model-", 0) == 0) CHECK_THROWS_AS(ring_model_from_json(bytes, name), ModelFormatError);
+    if (name.rfind("fuzz_task_model-", 0) == 0) CHECK_THROWS_AS(TaskModel::from_bytes(bytes, name), ModelFormatError);
+    ++n;
+  }
+  CHECK(n >= 2);
+}
+
 #ifdef GENLFD_SHARED_DATA
 TEST_CASE("image task model on a thesis task: save/load keeps localisation, 8 threads agree with serial") {
   const fs::path task = fs::path(GENLFD_SHARED_DATA) / "thesis-tasks" / "cubeinbox3";
