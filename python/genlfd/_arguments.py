@@ -44,3 +44,14 @@ def output_folder(path) -> "Path":
     if resolved == Path(resolved.anchor) or resolved == Path.home().resolve():
         raise InvalidInput(f"{path} is {resolved}; give a folder of its own (e.g. {path / 'genlfd-out'})")
     return path
+
+
+def output_file(text: str) -> "Path":
+    """A file to write, as given on the command line: a name ending in '/' means a folder (pathlib
+    would drop the slash and write a file of that name), and '-' is kept for commands that print."""
+    import os
+    from pathlib import Path
+
+    if text.endswith(os.sep) or (os.altsep and text.endswith(os.altsep)):
+        raise argparse.ArgumentTypeError(f"{text!r} names a folder; give a file name such as {text}task.model")
+    return Path(text)

@@ -195,3 +195,20 @@ def test_reproduce_dash_output_is_stdout(known_model, tmp_path, capsys, monkeypa
     assert main(["reproduce", str(known_model), "--frame", "object0=0,0,0", "--frame", "object1=0.1,0,0",
                  "-o", "-"]) == 0
     assert capsys.readouterr().out.startswith("t,x,y,z,g\n") and not (tmp_path / "-").exists()
+
+
+def test_fuzz_reproducers_are_model_format_errors_in_python():
+    """The fuzzers' findings (tests/fuzz/crashes): a number beyond double escaped the loader as a
+    RuntimeError (C++: std::terminate)."""
+    crashes = Path(__file__).resolve().parents[1] / "fuzz" / "crashes"
+    for f in sorted(crashes.glob("fuzz_model-*")) + sorted(crashes.glob("fuzz_ring_model-*")):
+        with pytest.raises(ModelFormatError):
+            (genlfd.RingTPGMM if f.name.startswith("fuzz_ring") else genlfd.TPGMM).load(f)
+
+
+def test_an_output_name_ending_in_a_slash_is_a_folder_not_a_file(folder, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as info:
+        main(["train", str(folder), "-o", "newdir/"])
+    assert info.value.code == 2 and "names a folder" in capsys.readouterr().err
+    assert not (tmp_path / "newdir").exists()

@@ -11,6 +11,8 @@ import math
 import sys
 from pathlib import Path
 
+from genlfd._arguments import output_file
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("reproduce", help="reproduce the task's path in a new scene",
@@ -20,7 +22,7 @@ def register(subparsers) -> None:
     p.add_argument("--depth", type=Path, help="optional depth image (.npy, metres along the optical axis)")
     p.add_argument("--frame", action="append", default=[], metavar="NAME=x,y,angle",
                    help="a known frame's pose (metres, metres, radians); repeat for every frame")
-    p.add_argument("-o", "--output", type=Path, help="CSV file to write (default or '-': print to stdout)")
+    p.add_argument("-o", "--output", type=output_file, help="CSV file to write (default or '-': print to stdout)")
     p.set_defaults(func=main)
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from genlfd._arguments import seed
+from genlfd._arguments import output_file, seed
 from genlfd.report.table import emit_json, format_table
 
 
@@ -21,7 +21,7 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("train", help="train a task model on a demonstration folder",
                               description=__doc__.split("\n\n")[0])
     p.add_argument("folder", type=Path, help="demonstration folder (task.json + images + paths)")
-    p.add_argument("-o", "--output", type=Path, required=True, help="task model file to write (e.g. task.model)")
+    p.add_argument("-o", "--output", type=output_file, required=True, help="task model file to write (e.g. task.model)")
     p.add_argument("--frames", choices=("image", "known"), default="image",
                    help="where frames come from: the demonstration images (default), or the known frames a "
                    "simulator recorded (for comparison)")

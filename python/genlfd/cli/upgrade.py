@@ -11,12 +11,14 @@ import argparse
 import warnings
 from pathlib import Path
 
+from genlfd._arguments import output_file
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("upgrade", help="rewrite an old task model file as one version 3 file",
                               description=__doc__.split("\n\n")[0])
     p.add_argument("model", type=Path, help="task model file (any version)")
-    p.add_argument("-o", "--output", type=Path, help="where to write the upgraded model (default: in place)")
+    p.add_argument("-o", "--output", type=output_file, help="where to write the upgraded model (default: in place)")
     p.set_defaults(func=main)
 
 
