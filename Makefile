@@ -21,7 +21,8 @@ test: setup
 
 # The C++ tests under AddressSanitizer + UndefinedBehaviorSanitizer, and the concurrency test
 # (8 threads on one TaskModel) under ThreadSanitizer. OpenCV's thread pool is set to one thread in
-# that test (OpenCV is not instrumented); pytest is left out (GENLFD_PYTEST=OFF).
+# that test (OpenCV is not instrumented); tests/cpp/tsan.supp names the one library-internal report
+# suppressed (GDAL's lock order inside image decoding); pytest is left out (GENLFD_PYTEST=OFF).
 SAN := -fno-omit-frame-pointer -fno-sanitize-recover=all -g
 sanitize: setup
 	cmake -S . -B build/asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGENLFD_BUILD_TESTS=ON -DGENLFD_PYTEST=OFF \
@@ -32,7 +33,8 @@ sanitize: setup
 	cmake -S . -B build/tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGENLFD_BUILD_TESTS=ON -DGENLFD_PYTEST=OFF \
 	      -DCMAKE_CXX_FLAGS="-fsanitize=thread $(SAN)"
 	cmake --build build/tsan -j $(JOBS) --target test_task_model
-	TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build/tsan --output-on-failure -R "8 threads"
+	TSAN_OPTIONS="halt_on_error=1 suppressions=$(abspath tests/cpp/tsan.supp)" \
+	      ctest --test-dir build/tsan --output-on-failure -R "8 threads"
 
 # libFuzzer on the model loaders (clang): FUZZ_SECONDS each from the seed corpus tests/fuzz/corpus/NAME
 # (new inputs go to build/fuzz/corpus/NAME); crash reproducers land in tests/fuzz/crashes/, to

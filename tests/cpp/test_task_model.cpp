@@ -187,6 +187,15 @@ TEST_CASE("image task model on a thesis task: save/load keeps localisation, 8 th
     WARN("no shared thesis data; skipped");
     return;
   }
+  // OpenCV's own pool at one thread for the whole case: each call then runs on its caller's
+  // thread only, which ThreadSanitizer (make sanitize) can follow; OpenCV's uninstrumented TBB
+  // workers it cannot, and it reports their hand-offs as races.
+  const int opencv_threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  struct Restore {
+    int n;
+    ~Restore() { cv::setNumThreads(n); }
+  } restore{opencv_threads};
   std::ifstream tf(task / "task.json");
   const nlohmann::json doc = nlohmann::json::parse(tf);
   nlohmann::json cam = doc["camera"];
@@ -255,16 +264,11 @@ TEST_CASE("image task model on a thesis task: save/load keeps localisation, 8 th
   CHECK(again.values == serial.values);
   CHECK(again.frames.poses == serial.frames.poses);
 
-  // OpenCV's own pool at one thread: each call then runs on its caller's thread only, which is
-  // what ThreadSanitizer (make sanitize) can follow; uninstrumented OpenCV workers it cannot.
-  const int opencv_threads = cv::getNumThreads();
-  cv::setNumThreads(1);
   std::vector<TaskPath> results(8);
   std::vector<std::thread> threads;
   for (int k = 0; k < 8; ++k)
     threads.emplace_back([&, k] { results[k] = k % 2 ? tm.reproduce(scene) : tm.reproduce(tm.locate(scene)); });
   for (auto& t : threads) t.join();
-  cv::setNumThreads(opencv_threads);
   for (const auto& r : results) {
     CHECK(r.values == serial.values);
     CHECK(r.frames.poses == serial.frames.poses);
