@@ -40,10 +40,11 @@ def anchors(paths_xy: np.ndarray, lead_poses: np.ndarray) -> np.ndarray:
     return np.array([orientation_free_anchor(paths_xy, lead_poses[:, p]) for p in range(lead_poses.shape[1])])
 
 
-def leave_one_out_cost(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
-                       seed: int) -> float:
-    """Mean x-y distance (metres) between each demonstration and its reproduction by a TP-GMM
-    fitted on the others, frames built from ``specs`` (FrameSpec) at ``lead_poses`` (M, P, 3)."""
+def leave_one_out_costs(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
+                        seed: int) -> np.ndarray:
+    """Per held-out demonstration (M,), the mean x-y distance (metres) between it and its
+    reproduction by a TP-GMM fitted on the others, frames built from ``specs`` (FrameSpec) at
+    ``lead_poses`` (M, P, 3)."""
     from genlfd.fitting import fit_pipeline_tpgmm
     from genlfd.task_model import model_frames, model_layout
 
@@ -56,7 +57,13 @@ def leave_one_out_cost(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequenc
                                     seed)
         means, _ = fitted.reproduce(frames[held], t=paths[held][:, 0])
         costs.append(np.linalg.norm(np.asarray(means)[:, :2] - paths[held][:, 1:3], axis=1).mean())
-    return float(np.mean(costs))
+    return np.array(costs)
+
+
+def leave_one_out_cost(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
+                       seed: int) -> float:
+    """The mean of :func:`leave_one_out_costs` (metres)."""
+    return float(np.mean(leave_one_out_costs(paths, lead_poses, specs, n_components, seed)))
 
 
 def choose_orientations(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
@@ -79,7 +86,8 @@ def choose_orientations(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequen
     specs : list of FrameSpec
         With the chosen ``oriented`` and ``anchor``.
     table : list of dict
-        Every combination tried: ``orientation_less`` (frame names) and ``loo_cost_m``.
+        Every combination tried: ``orientation_less`` (frame names), ``loo_cost_m`` and its
+        standard error over the held-out demonstrations, ``loo_se_m``.
     """
     from dataclasses import replace
 
@@ -100,9 +108,9 @@ def choose_orientations(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequen
         candidates = [tuple(q == p for q in range(P)) for p in range(P)] + [(False,) * P]
     table = []
     for olf in candidates:
-        cost = leave_one_out_cost(paths, lead_poses, with_flags(olf), n_components, seed)
-        table.append({"orientation_less": [s.name for s, f in zip(specs, olf) if f], "loo_cost_m": cost,
-                      "flags": olf})
+        folds = leave_one_out_costs(paths, lead_poses, with_flags(olf), n_components, seed)
+        table.append({"orientation_less": [s.name for s, f in zip(specs, olf) if f], "loo_cost_m": float(folds.mean()),
+                      "loo_se_m": float(folds.std(ddof=1) / np.sqrt(len(folds))), "flags": olf})
     if P <= MAX_EXHAUSTIVE:
         best = min(table, key=lambda r: r["loo_cost_m"])["flags"]
     else:  # a frame is orientation-less when that alone beats all oriented
@@ -116,16 +124,23 @@ def choose_orientations(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequen
 MAX_JOINT_SUBSETS = 15  # subsets of leads judged leave-one-out together with their orientations
 
 
-def choose_frames(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_relevant: int, n_components: int,
+def choose_frames(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_relevant, n_components: int,
                   seed: int = 0, candidates: Optional[Sequence[int]] = None) -> tuple:
     """The relevant frames and their orientations chosen together, leave-one-out.
 
-    Every subset of ``n_relevant`` among ``candidates`` (default: all frames; at most
-    :data:`MAX_JOINT_SUBSETS` subsets) is judged with its best orientation choice
-    (:func:`choose_orientations`); the subset with the lowest leave-one-out cost wins. Judging
-    on held-out demonstrations matters: on its own training demonstrations, a static frame plus
-    the container explains the path about as well as the picked object does (measured in the
-    workcell), because five demonstrations can be fitted by any frames; a held-out one cannot.
+    Every subset among ``candidates`` (default: all frames; at most :data:`MAX_JOINT_SUBSETS`
+    subsets of a size) is judged with its best orientation choice (:func:`choose_orientations`).
+    Judging on held-out demonstrations matters: on its own training demonstrations, a static
+    frame plus the container explains the path about as well as the picked object does (measured
+    in the workcell), because five demonstrations can be fitted by any frames; a held-out one
+    cannot.
+
+    ``n_relevant`` an integer: subsets of that size, the lowest leave-one-out cost wins.
+    ``n_relevant`` ``("at most", k)``: subsets of 1 to k frames, and the fewest frames whose cost
+    is within one standard error of the best subset's wins (the one-standard-error rule). A frame
+    the path does not depend on then stays out: with five demonstrations it lowers the held-out
+    cost by noise only (measured on glue-spine: a distractor beside the book, 0.3 mm against
+    the book alone), and in a new scene it must be found for nothing.
 
     Returns
     -------
@@ -134,26 +149,34 @@ def choose_frames(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_
     specs : list of FrameSpec
         The chosen frames with their orientations and anchors.
     table : list of dict
-        Per subset: ``frames``, ``orientation_less`` and ``loo_cost_m`` of its best choice.
+        Per subset: ``frames``, ``orientation_less``, ``loo_cost_m`` and ``loo_se_m`` of its best choice.
     """
     from math import comb
 
     P = lead_poses.shape[1]
     pool = list(range(P)) if candidates is None else sorted(int(c) for c in candidates)
-    k = min(int(n_relevant), len(pool))
-    if comb(len(pool), k) > MAX_JOINT_SUBSETS:
-        raise InvalidInput(f"{comb(len(pool), k)} subsets of {len(pool)} frames is too many to judge leave-one-out "
-                           f"(at most {MAX_JOINT_SUBSETS}); shortlist candidates first")
-    best, table = None, []
-    for subset in itertools.combinations(pool, k):
-        chosen, rows = choose_orientations(paths, lead_poses[:, list(subset)], [specs[i] for i in subset],
-                                           n_components, seed)
-        cost = min(r["loo_cost_m"] for r in rows) if rows else float("nan")
-        olf = [s.name for s in chosen if not s.oriented]
-        table.append({"frames": [specs[i].name for i in subset], "orientation_less": olf, "loo_cost_m": cost})
-        if best is None or cost < best[0]:
-            best = (cost, list(subset), chosen)
-    return best[1], best[2], table
+    at_most = isinstance(n_relevant, tuple)
+    k = min(int(n_relevant[1] if at_most else n_relevant), len(pool))
+    sizes = range(1, k + 1) if at_most else (k,)
+    for size in sizes:
+        if comb(len(pool), size) > MAX_JOINT_SUBSETS:
+            raise InvalidInput(f"{comb(len(pool), size)} subsets of {len(pool)} frames is too many to judge "
+                               f"leave-one-out (at most {MAX_JOINT_SUBSETS}); shortlist candidates first")
+    judged, table = [], []
+    for size in sizes:
+        for subset in itertools.combinations(pool, size):
+            chosen, rows = choose_orientations(paths, lead_poses[:, list(subset)], [specs[i] for i in subset],
+                                               n_components, seed)
+            row = min(rows, key=lambda r: r["loo_cost_m"]) if rows else {"loo_cost_m": float("nan"), "loo_se_m": 0.0}
+            olf = [s.name for s in chosen if not s.oriented]
+            table.append({"frames": [specs[i].name for i in subset], "orientation_less": olf,
+                          "loo_cost_m": row["loo_cost_m"], "loo_se_m": row["loo_se_m"]})
+            judged.append((row["loo_cost_m"], row["loo_se_m"], list(subset), chosen))
+    best = min(judged, key=lambda j: j[0])
+    if at_most:
+        within = [j for j in judged if j[0] <= best[0] + best[1]]
+        best = min(within, key=lambda j: (len(j[2]), j[0]))
+    return best[2], best[3], table
 
 
 def yaw_order(yaw: np.ndarray, frame_angles: np.ndarray) -> int:
@@ -187,4 +210,4 @@ def yaw_order(yaw: np.ndarray, frame_angles: np.ndarray) -> int:
     return 1
 
 
-__all__ = ["anchors", "choose_frames", "choose_orientations", "leave_one_out_cost", "yaw_order", "YAW_ORDERS", "YAW_SPREAD_DEG"]
+__all__ = ["anchors", "choose_frames", "choose_orientations", "leave_one_out_cost", "leave_one_out_costs", "yaw_order", "YAW_ORDERS", "YAW_SPREAD_DEG"]

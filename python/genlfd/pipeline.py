@@ -21,6 +21,7 @@ from genlfd.task_model import TaskModel, model_frames, model_layout
 
 DEFAULT_COMPONENTS = 10  # with the ends held (genlfd.fitting): 8-12 all give d_start ~1 mm or less
 MAX_LEADS = 25
+DEFAULT_RELEVANT = 2  # most relevant frames chosen when n_relevant is not given
 # A lone keypoint is fragile in a new image (one missed match loses the object; nothing to infer it
 # from): measured on handover, the search picked a singleton that the validation image did not show.
 # The simulated workcell's small box yields only singleton groups, so its image source uses 1.
@@ -113,7 +114,7 @@ def image_candidates(tr, detector: str = "sift", rule: str = "tolerance"):
 
 
 def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_components: int = DEFAULT_COMPONENTS,
-          n_relevant: Union[int, str] = 2, seed: int = 0, detector: str = "sift", rule: str = "tolerance",
+          n_relevant: Union[int, str, None] = None, seed: int = 0, detector: str = "sift", rule: str = "tolerance",
           hand: Optional[bool] = None, drop_inconsistent: bool = True,
           min_group_size: int = MIN_GROUP_SIZE) -> tuple:
     """Train a task model on the training demonstrations of a folder.
@@ -127,8 +128,11 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
         simulator recorded with the folder.
     model : {"tpgmm", "ring"}
     n_components : int
-    n_relevant : int or "auto"
-        Image frames: relevant frames chosen among the leads (section 8).
+    n_relevant : int, "auto" or None
+        Relevant frames among the leads (section 8). None (default): one or
+        :data:`DEFAULT_RELEVANT`, whichever the leave-one-out choice of
+        :func:`genlfd.orientation.choose_frames` prefers (the fewest frames within one standard
+        error of the best); an integer: exactly that many; "auto": the in-sample search's choice.
     seed : int
         Seeds EM initialisation and the relevant-frame search.
     hand : bool, optional
@@ -153,8 +157,8 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
     if isinstance(n_components, bool) or not isinstance(n_components, (int, np.integer)) or n_components < 1:
         raise InvalidInput(f"components must be a positive integer, got {n_components!r}")
     k = n_relevant
-    if k != "auto" and (isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1):
-        raise InvalidInput(f"n_relevant must be a positive integer or 'auto', got {k!r}")
+    if k is not None and k != "auto" and (isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1):
+        raise InvalidInput(f"n_relevant must be a positive integer, 'auto' or None (chosen), got {k!r}")
     if isinstance(min_group_size, bool) or not isinstance(min_group_size, (int, np.integer)) or min_group_size < 1:
         raise InvalidInput(f"min_group_size must be a positive integer (1 = any group), got {min_group_size!r}")
     ds = load_demonstrations(folder)
@@ -207,12 +211,15 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
                        matches_per_image=list(cand.matches_per_image), depth=bool(use_depth),
                        leads=[s.name for s in specs], hand=hand_poses is not None)
         image = ImageFrames(groups, {}, rule, use_depth)
-    if k != "auto" and k > len(specs):
+    if k is not None and k != "auto" and k > len(specs):
         raise InvalidInput(f"n_relevant {k} is more than the {len(specs)} candidate frames found "
                            f"({', '.join(s.name for s in specs)}); ask for at most {len(specs)} or 'auto'")
     demos = _demonstrations(paths, all_poses, specs)
     decided = False  # orientations chosen together with the relevant frames
-    if k == "auto" or k < len(specs):
+    chosen_k = k is None  # how many frames is chosen too: one or two, leave-one-out
+    if chosen_k:
+        k = min(DEFAULT_RELEVANT, len(specs))
+    if k == "auto" or k < len(specs) or chosen_k:
         pool = None
         joint = model == "tpgmm" and k != "auto" and len(tr) >= 3
         if not (joint and comb(len(specs), k) <= MAX_JOINT_SUBSETS):
@@ -221,8 +228,8 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
                 specs, all_poses = [specs[i] for i in pool], [p[pool] for p in all_poses]
                 summary["relevant"] = [{"frame": s.name} for s in specs]
         if joint:
-            rel, specs, table = choose_frames(np.stack(paths), np.stack(all_poses), specs, k, n_components, seed,
-                                              candidates=pool)
+            rel, specs, table = choose_frames(np.stack(paths), np.stack(all_poses), specs,
+                                              ("at most", k) if chosen_k else k, n_components, seed, candidates=pool)
             all_poses = [p[rel] for p in all_poses]
             summary["frame_choice"] = table
             summary["relevant"] = [{"frame": s.name} for s in specs]

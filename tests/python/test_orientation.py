@@ -101,3 +101,39 @@ def test_yaw_order_is_the_symmetry_the_demonstrations_show():
     assert yaw_order(np.repeat(half_turn, 50, axis=1), angles) == 2
     with pytest.raises(InvalidInput):
         yaw_order(np.zeros((3, 5)), np.zeros((4, 1)))
+
+
+def test_at_most_two_frames_keeps_both_when_the_path_needs_both():
+    """From the grasp to the container: neither frame alone explains the path, so the pair wins
+    the one-standard-error rule, and the table holds every single frame and every pair."""
+    paths, poses = _scenes()
+    rng = np.random.default_rng(5)
+    distractor = np.column_stack([rng.uniform(0.2, 0.6, len(poses)), rng.uniform(-0.3, 0.3, len(poses)),
+                                  rng.uniform(-np.pi, np.pi, len(poses))])
+    three = np.concatenate([poses[:, :1], distractor[:, None], poses[:, 1:]], axis=1)
+    specs = [SPECS[0], FrameSpec("distractor", "group", group=2), SPECS[1]]
+    chosen, _, table = choose_frames(paths, three, specs, ("at most", 2), n_components=6, seed=0)
+    assert chosen == [0, 2], table
+    assert sorted(len(r["frames"]) for r in table) == [1, 1, 1, 2, 2, 2]
+    assert all(r["loo_se_m"] >= 0 for r in table)
+
+
+def test_at_most_two_frames_takes_one_when_the_path_depends_on_one_object():
+    """A path that stays on one object (traced along it, as a glue bead) with a random second frame
+    beside it: the single object is within one standard error of any pair, so it alone is kept."""
+    rng = np.random.default_rng(2)
+    paths, poses = [], []
+    for _ in range(6):
+        book = np.array([rng.uniform(0.3, 0.5), rng.uniform(-0.2, 0.2), rng.uniform(-np.pi, np.pi)])
+        other = np.array([rng.uniform(0.2, 0.6), rng.uniform(-0.3, 0.3), rng.uniform(-np.pi, np.pi)])
+        local = np.column_stack([np.linspace(-0.1, 0.1, len(T)), np.full(len(T), -0.07)])
+        xy = book[:2] + local @ _rot(book[2]).T + rng.normal(0, 0.001, (len(T), 2))
+        paths.append(np.column_stack([T, xy, np.full(len(T), 0.045), np.ones(len(T))]))
+        poses.append(np.stack([other, book]))
+    specs = [FrameSpec("other", "group", group=0), FrameSpec("book", "group", group=1)]
+    chosen, picked, table = choose_frames(np.stack(paths), np.stack(poses), specs, ("at most", 2), n_components=6,
+                                          seed=0)
+    assert chosen == [1] and picked[0].oriented, table  # the spine turns with the book
+    with_pair = next(r for r in table if len(r["frames"]) == 2)
+    alone = next(r for r in table if r["frames"] == ["book"])
+    assert alone["loo_cost_m"] <= with_pair["loo_cost_m"] + alone["loo_se_m"]

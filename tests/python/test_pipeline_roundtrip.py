@@ -163,5 +163,5 @@ def test_many_leads_are_shortlisted_then_judged_held_out(tmp_path):
     many = make_scenes(n_images=6, n_objects=7, seed=3, object_size=(70, 100))
     tm, summary = train(write_scene_demos(tmp_path / "many", many), frames="image", seed=0)
     assert len(summary["leads"]) >= 7 and summary["relevance_method"] in ("exhaustive", "rl")
-    assert len(summary["frame_choice"]) == 6  # C(4, 2) subsets of the shortlist
+    assert len(summary["frame_choice"]) == 4 + 6  # C(4, 1) + C(4, 2) subsets of the shortlist
     assert sorted(_object_of(tm, many, p)[0] for p in range(len(tm.frames))) == ["object0", "object1"]

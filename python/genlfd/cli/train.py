@@ -27,7 +27,9 @@ def register(subparsers) -> None:
                    "simulator recorded (for comparison)")
     p.add_argument("--model", choices=("tpgmm", "ring"), default="tpgmm", help="TP-GMM or ring TP-GMM (default: %(default)s)")
     p.add_argument("--components", type=int, default=DEFAULT_COMPONENTS, help="Gaussian components K (default: %(default)s)")
-    p.add_argument("--n-relevant", default="2", help="relevant frames among the leads: an integer or 'auto' (default: 2)")
+    p.add_argument("--n-relevant", default=None,
+                   help="relevant frames among the leads: an integer, or 'auto' (the in-sample search decides); "
+                   "default: one or two, chosen on held-out demonstrations")
     p.add_argument("--seed", type=seed, default=0, help="seed of EM and the relevant-frame search (default: 0)")
     p.add_argument("--detector", choices=("sift", "orb", "akaze"), default="sift")
     p.add_argument("--min-group-size", type=int, default=2,
@@ -38,10 +40,10 @@ def register(subparsers) -> None:
     p.set_defaults(func=main)
 
 
-def parse_n_relevant(text: str):
+def parse_n_relevant(text):
     from genlfd.errors import InvalidInput
 
-    if text == "auto":
+    if text is None or text == "auto":
         return "auto"
     try:
         k = int(text)
