@@ -135,7 +135,7 @@ def test_scene_renders_the_placed_distractors_and_parks_the_others(scene):
     scene.place(poses)
     _, seg = scene.observe(segmentation=True)
     assert not np.isin(seg, list(scene.distractors.values())).any()
-    assert (seg == scene.cube).sum() > 300 and (seg == scene.box).sum() > 3000
+    assert (seg == scene.objects["cube"]).sum() > 300 and (seg == scene.objects["box"]).sum() > 3000
 
 
 def test_a_scripted_demonstration_beside_a_distractor_on_its_path_succeeds_without_touching_it(scene):
@@ -155,7 +155,7 @@ def test_a_scripted_demonstration_beside_a_distractor_on_its_path_succeeds_witho
         scene.step(5)
         path = ScriptedTeacher(TASK).path(poses)
         result = Executor(scene).execute(path[:, :5], yaw=path[:, 5])  # the teacher's path carries its yaw
-        assert TASK.success(scene) and not result.collided, (k, result.collisions)
+        assert TASK.judge(scene, poses, result).success, (k, result.collisions)
         for name in found:
             assert not scene.client.getContactPoints(scene.robot, scene.distractors[name])
         tried += 1

@@ -86,7 +86,7 @@ def test_pixel_sim_pixel_round_trip_on_table_and_cube_top(scene):
         finally:
             scene.client.removeBody(tile)
         # Renderer against model: projected true centres vs the centroids of the rendered faces.
-        top = (seg == scene.cube) & (np.abs(obs.depth - (cam.position[2] - CUBE_SIZE)) < 0.002)
+        top = (seg == scene.objects["cube"]) & (np.abs(obs.depth - (cam.position[2] - CUBE_SIZE)) < 0.002)
         faces = ((top, (cube.x, cube.y, CUBE_SIZE), cube.yaw, CUBE_SIZE / 2), (seg == tile, (*tile_xy, 0.001), None, 0.03))
         for mask, centre, yaw, half in faces:
             v, u = np.nonzero(mask)
@@ -205,7 +205,7 @@ def test_an_object_looks_the_same_in_every_scene(scene):
         poses = {"cube": cube, "box": ObjectPose(0.40 + 0.1 * k, 0.25, float(rng.uniform(-3, 3)))}
         scene.place({**poses, **sample_distractors(rng, poses)})
         obs, seg = scene.observe(segmentation=True)
-        views.append((obs.rgb, seg == scene.cube))
+        views.append((obs.rgb, seg == scene.objects["cube"]))
     (a, ma), (b, mb) = views
     assert ma.sum() > 300 and np.array_equal(ma, mb)
     assert np.array_equal(a[ma], b[mb])

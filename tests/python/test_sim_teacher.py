@@ -12,7 +12,8 @@ from genlfd.sim import Executor, Scene, ScriptedTeacher, get_task, gripper_yaw
 from genlfd.demos import load_demonstrations as load_folder
 from genlfd.sim.scene import BOX_HEIGHT, CUBE_SIZE
 from genlfd.sim.tasks import GRASP_HEIGHT
-from genlfd.sim.teacher import Waypoint, grasp_index, interpolate, record_demonstrations
+from genlfd.sim.teacher import record_demonstrations
+from genlfd.sim.waypoints import Waypoint, grasp_index, interpolate
 
 TASK = get_task("pick-and-place")
 # The 100-scene figure of the issue; GENLFD_SIM_TEACHER_SCENES lowers it where CI is slow.
@@ -86,8 +87,9 @@ def test_scripted_demonstrations_succeed_when_replayed(scene):
         path = teacher.path(poses)
         result = ex.execute(path[:, :5], yaw=path[:, 5])
         worst = max(worst, result.tracking_error)
-        if not (TASK.success(scene) and not result.collided):
-            failures.append((k, result.collisions, TASK.cube_in_box(scene)))
+        verdict = TASK.judge(scene, poses, result)
+        if not verdict.success:
+            failures.append((k, verdict.failure, verdict.detail))
     assert len(failures) <= N_REPLAY // 100, failures
     assert worst < 2e-3
 

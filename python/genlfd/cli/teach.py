@@ -52,7 +52,7 @@ def main(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     bar = ProgressBar(args.demos + 1)
     bar.set_stage(f"teaching {task.name}")
-    with Scene(gui=args.gui) as scene:
+    with Scene(gui=args.gui, objects=task.bodies) as scene:
         try:
             demos = record_demonstrations(task, args.output, args.demos, args.seed, scene=scene, overwrite=args.overwrite,
                                           n_validation=1, resume=not args.overwrite,

@@ -55,7 +55,7 @@ def run(args) -> dict:
         raise SystemExit("--runs must be at least 1")
     task = get_task(args.task)
     start = time.perf_counter()
-    with Scene() as scene:
+    with Scene(objects=task.bodies) as scene:
         rows = [run_one(task, args.seed + r, scene) for r in range(args.runs)]
     total = time.perf_counter() - start
 

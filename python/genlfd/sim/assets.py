@@ -238,7 +238,18 @@ PART_LOOKS = {
     "distractor2": (5, (120, 160, 110)),
     "distractor3": (6, (180, 110, 130)),
     "card": (7, (215, 210, 200)),
+    "small_board": (8, (40, 120, 70)),  # circuit-board green
+    "large_board": (9, (30, 90, 110)),
+    "green_bin": (10, (60, 170, 70)),
+    "blue_bin": (11, (60, 90, 190)),
+    "book": (12, (170, 60, 50)),
+    "obstacle": (13, (110, 110, 120)),
+    "obstacle2": (14, (120, 100, 90)),
+    "hand": (15, (240, 180, 140)),  # skin: plain, found by its colour (genlfd.hands), not by keypoints
 }
+# Which texture recipe of a variant each part uses: parts of a like size share one.
+_RECIPE = {"small_board": "cube", "large_board": "cube", "green_bin": "box", "blue_bin": "box", "book": "box",
+           "obstacle": "distractor", "obstacle2": "distractor"}
 # How each kind of part is drawn (``texture_image`` keyword arguments; 256 px, the table almost
 # plain in every variant so that only objects carry keypoints), by variant. "sparse" and "dense"
 # are the earlier mixed shapes (dense: more of them, the note's best); the blob variants draw
@@ -276,5 +287,7 @@ def part_texture(part: str, seed: int, variant: str) -> Path:
     offset, base = PART_LOOKS[part]
     if part == "table":
         return texture_file(part, seed + offset, base=base, n_shapes=0, noise=2.0)
-    kind = "distractor" if part.startswith("distractor") else part
+    if part == "hand":
+        return texture_file(part, seed + offset, base=base, n_shapes=0, noise=4.0)
+    kind = "distractor" if part.startswith("distractor") else _RECIPE.get(part, part)
     return texture_file(part, seed + offset, base=base, **TEXTURE_VARIANTS[variant][kind])

@@ -20,7 +20,7 @@ from typing import Mapping
 import numpy as np
 
 from genlfd.errors import InvalidInput
-from genlfd.sim.workcell import BOX_INNER, BOX_WALL, CAMERA_EYE, CAMERA_FOV_DEG, CUBE_SIZE, ObjectPose
+from genlfd.sim.workcell import BODIES, CAMERA_EYE, CAMERA_FOV_DEG, ObjectPose
 
 # Size (x, y, z) in metres of each distractor body; at most 3 cm tall, so the arm, which carries
 # the cube 10 cm over everything but its own take-off, passes above them.
@@ -36,8 +36,8 @@ MAX_HEIGHT = max(s[2] for s in DISTRACTORS.values())
 # Cube: the open fingers reach 57 mm from its centre; lifting off towards the midway point the
 # held cube's underside rises about 0.6 m per metre travelled, so it clears a 3 cm distractor
 # only beyond ~10 cm from the cube's centre: 2.5 cm half side + 8.5 cm.
-CUBE_CLEARANCE = 0.085
-BOX_CLEARANCE = 0.03  # the dropped cube falls inside the box; keep the walls' surroundings free
+CUBE_CLEARANCE = 0.085  # around the picked object, whatever it is
+BOX_CLEARANCE = 0.03  # around every other task object: the dropped cube falls inside the box, keep its walls free
 BETWEEN_CLEARANCE = 0.01
 ROBOT_BASE_HALF = 0.20  # a square around the base axis the arm's lower links sweep
 VIEW_MARGIN = 0.03  # kept inside the image border (metres on the table)
@@ -46,8 +46,6 @@ NEAR_PATH_OFFSET = 0.03  # "near the path": centre at most this far from the pic
 _TRIES = 500
 _NEAR_TRIES = 40
 
-_TASK_HALVES = {"cube": (CUBE_SIZE / 2,) * 2, "box": (BOX_INNER / 2 + BOX_WALL,) * 2}
-_CLEARANCE = {"cube": CUBE_CLEARANCE, "box": BOX_CLEARANCE}
 
 
 def view_bounds(aspect: float = 4.0 / 3.0, height: float = MAX_HEIGHT) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -63,9 +61,9 @@ def half_extents(name: str) -> tuple[float, float]:
     """Half length and half width (metres) of a task object's or distractor's footprint."""
     if name in DISTRACTORS:
         return DISTRACTORS[name][0] / 2, DISTRACTORS[name][1] / 2
-    if name in _TASK_HALVES:
-        return _TASK_HALVES[name]
-    raise InvalidInput(f"unknown object {name!r}: footprints are known for {sorted(_TASK_HALVES) + sorted(DISTRACTORS)}")
+    if name in BODIES:
+        return BODIES[name].footprint
+    raise InvalidInput(f"unknown object {name!r}: footprints are known for {sorted(BODIES) + sorted(DISTRACTORS)}")
 
 
 def corners(name: str, pose: ObjectPose, grow: float = 0.0) -> np.ndarray:
@@ -110,7 +108,7 @@ def sample_distractors(rng: np.random.Generator, occupied: Mapping[str, ObjectPo
     rng : numpy.random.Generator
         Draw the task's poses from it first, then the distractors: the task's scenes stay the same.
     occupied : mapping of str to ObjectPose
-        The task objects' poses (``cube``, ``box``; a distractor name is kept clear of too).
+        The task objects' poses (a distractor name is kept clear of too).
     n : (int, int)
         Smallest and largest number of distractors, inclusive; at most ``len(DISTRACTORS)``.
     pick, place : str
@@ -137,7 +135,8 @@ def sample_distractors(rng: np.random.Generator, occupied: Mapping[str, ObjectPo
         raise InvalidInput(f"near_path_probability must lie in [0, 1], got {near_path_probability}")
     keep_out = [_rect(ObjectPose(0.0, 0.0, 0.0), ROBOT_BASE_HALF, ROBOT_BASE_HALF)]
     for name, pose in occupied.items():
-        keep_out.append(corners(name, pose, _CLEARANCE.get(name, BETWEEN_CLEARANCE)))
+        clearance = CUBE_CLEARANCE if name == pick else BOX_CLEARANCE if name in BODIES else BETWEEN_CLEARANCE
+        keep_out.append(corners(name, pose, clearance))
     (x0, x1), (y0, y1) = view_bounds(aspect)
     names = sorted(str(v) for v in rng.choice(sorted(DISTRACTORS), size=int(rng.integers(lo, hi + 1)), replace=False))
     want_path = pick in occupied and place in occupied and rng.random() < near_path_probability

@@ -16,16 +16,15 @@ from typing import Callable, Optional
 import numpy as np
 
 from genlfd.errors import FrameNotFound, InvalidInput
-from genlfd.pose import Pose2
 from genlfd.sim.executor import ExecutionResult, Executor, executable_yaw
 from genlfd.sim.frames import angle_error, located_frames
-from genlfd.sim.scene import BOX_INNER, Scene
-from genlfd.sim.tasks import Task
-from genlfd.sim.teacher import ScriptedTeacher, grasp_index
-
-FAILURES = ("object_not_found", "distractor_relevant", "wrong_frame", "path_misses_target", "grasp_lost", "collision")
+from genlfd.sim.scene import Scene
+from genlfd.sim.tasks import FAILURES, Task
+from genlfd.sim.teacher import ScriptedTeacher
+from genlfd.sim.waypoints import grasp_index
 WRONG_FRAME_TOLERANCE = 0.02  # metres between a found lead and its true pose
 EVAL_SCENE_OFFSET = 1_000_000  # evaluation scenes never coincide with teaching scenes of one seed
+COVER_MARGIN = 0.004  # metres of card beyond an occluded lead keypoint
 
 
 @dataclass
@@ -50,18 +49,16 @@ def evaluation_poses(task: Task, seed: int, k: int) -> dict:
 
 
 def path_metrics(path: np.ndarray, truth: np.ndarray, poses: dict, task: Task) -> dict:
-    """Distances (metres, x-y unless named _xyz) of a path to the ground-truth path and targets.
+    """Distances (metres, x-y unless named _xyz) of a path to the ground-truth path, and the task's own.
 
     ``d_start``/``d_end``/``d_total``: first, last and mean point distance to the teacher's path
-    for this scene at equal t; ``d_grasp``: where the path closes the gripper to the picked
-    object's centre; ``d_drop``: the last point to the container's centre; ``efficiency``:
-    straight start-to-end distance over the x-y path length (dimensionless, 1 is best).
+    for this scene at equal t; ``efficiency``: straight start-to-end distance over the x-y path
+    length (dimensionless, 1 is best); then :meth:`Task.path_metrics` (pick-and-place:
+    ``d_grasp``, ``z_grasp``, ``d_drop``; glue-spine: ``spine_coverage``, ``d_spine``).
     """
     from genlfd import metrics
 
     xy, true_xy = path[:, 1:3], truth[:, 1:3]
-    g = grasp_index(path)
-    pick, place = poses[task.pick], poses[task.place]
     return {
         # a path that does not move has no efficiency (the core refuses it): NaN, not a score
         "efficiency": metrics.efficiency(xy) if metrics.path_length(xy) > 0 else float("nan"),
@@ -70,20 +67,21 @@ def path_metrics(path: np.ndarray, truth: np.ndarray, poses: dict, task: Task) -
         "d_total": metrics.d_total(xy, true_xy),
         "d_start_xyz": metrics.d_start(path[:, 1:4], truth[:, 1:4], dims=3),
         "d_end_xyz": metrics.d_end(path[:, 1:4], truth[:, 1:4], dims=3),
-        "d_grasp": float(np.hypot(path[g, 1] - pick.x, path[g, 2] - pick.y)),
-        "z_grasp": float(path[g, 3]),
-        "d_drop": float(np.hypot(path[-1, 1] - place.x, path[-1, 2] - place.y)),
+        **task.path_metrics(path, poses),
     }
 
 
 def run_trial(scene: Scene, task: Task, decide: Callable, executor: Executor, poses: dict, scene_index: int = 0,
-              truth=None, keep_image: bool = False, task_model=None) -> TrialOutcome:
+              truth=None, keep_image: bool = False, task_model=None, cover: Optional[tuple] = None) -> TrialOutcome:
     """Place the objects, look, plan with ``decide(observation) -> Plan``, execute, judge.
 
     ``truth`` (:class:`~genlfd.sim.scoring.FrameTruth`) scores the found frames; ``task_model``
-    names them for the report.
+    names them for the report; ``cover`` (object, fraction, side) lays an occluding card
+    (:meth:`Scene.cover`) before the camera looks.
     """
     scene.place(poses)
+    if cover is not None:
+        scene.cover(*cover)
     scene.step(5)
     obs = scene.observe()
     out = TrialOutcome(scene_index, poses, False, image=obs.rgb if keep_image else None)
@@ -101,8 +99,9 @@ def run_trial(scene: Scene, task: Task, decide: Callable, executor: Executor, po
     yaw = executable_yaw(path, plan.yaw_period)
     if np.isfinite(path).all():
         out.metrics = path_metrics(path, truth_path, poses, task)
-        g = grasp_index(path)
-        out.metrics["grasp_yaw_error"] = float(angle_error(yaw[g], teacher.yaw(poses), task.pick_symmetry))
+        if task.pick_symmetry is not None:
+            g = grasp_index(path)
+            out.metrics["grasp_yaw_error"] = float(angle_error(yaw[g], teacher.yaw(poses), task.pick_symmetry))
     if truth is not None and len(plan.found.poses):
         out.localisation = truth.localisation(plan.found.poses, scene)
     failed_frame = next((r for r in out.localisation if r["position_m"] > WRONG_FRAME_TOLERANCE), None)
@@ -113,25 +112,10 @@ def run_trial(scene: Scene, task: Task, decide: Callable, executor: Executor, po
         _blame_frames(out, truth, failed_frame)
         return out
     out.execution = result
-    state = task.cube_in_box(scene)
-    out.success = state["inside"] and state["at_rest"] and not result.collided
-    if out.success:
-        return out
-    if result.collided:
-        hits = ", ".join(f"{k} {v}" for k, v in result.collisions.items() if v)
-        out.failure, out.detail = "collision", f"robot touched: {hits}"
-    elif not result.held:
-        out.failure, out.detail = "path_misses_target", f"the {task.pick} was never lifted between the fingers"
-    elif result.lost:
-        out.failure, out.detail = "grasp_lost", f"the {task.pick} left the fingers before the gripper opened"
-    else:
-        place = poses[task.place]
-        off = np.abs(Pose2(place.x, place.y, place.yaw).inverse() * path[-1, 1:3])
-        if off.max() > BOX_INNER / 2:
-            out.failure, out.detail = "path_misses_target", f"dropped outside the {task.place}"
-        else:
-            out.failure, out.detail = "grasp_lost", f"released over the {task.place} but it did not come to rest inside"
-    _blame_frames(out, truth, failed_frame)
+    verdict = task.judge(scene, poses, result)
+    out.success, out.failure, out.detail = verdict.success, verdict.failure, verdict.detail
+    if not out.success:
+        _blame_frames(out, truth, failed_frame)
     return out
 
 
@@ -144,6 +128,56 @@ def _blame_frames(out: TrialOutcome, truth, failed_frame) -> None:
         out.failure = "wrong_frame"
         out.detail = (f"frame {failed_frame['frame']!r} found {failed_frame['position_m'] * 1000:.0f} mm from its "
                       f"place on the {failed_frame['object']} ({out.detail})")
+
+
+def occluder(task: Task, truth, poses: dict, seed: int, k: int) -> Optional[tuple]:
+    """The card of test scene ``k`` of an occluding task: (object, fraction, side) for
+    :meth:`Scene.cover`, or None.
+
+    The card comes from the side where the lead keypoint of the model frame on the object sits
+    (known from the training scenes' truth, :class:`~genlfd.sim.scoring.FrameTruth`), and covers
+    the smallest share of the face, at least a third, that hides that keypoint with
+    :data:`COVER_MARGIN` to spare; without such a frame, from a side drawn from the scene's seed.
+    """
+    from genlfd.sim.distractors import card_geometry, half_extents
+
+    if task.occlude is None:
+        return None
+    name = task.occlude
+    lead = next((o.offset for o in (truth.owners if truth is not None else []) if o.object == name), None)
+    if lead is None or np.hypot(lead[0], lead[1]) < 1e-6:
+        side = float(np.random.default_rng([int(seed), EVAL_SCENE_OFFSET + int(k), 1]).uniform(-np.pi, np.pi))
+        return name, 1.0 / 3.0, side
+    side = float(np.arctan2(lead[1], lead[0]))
+    along = float(np.hypot(lead[0], lead[1]))
+    hx, hy = half_extents(name)
+    for fraction in np.linspace(1.0 / 3.0, 1.0, 15):
+        (cx, cy), (depth, _) = card_geometry(hx, hy, float(fraction), side)
+        if np.hypot(cx, cy) - depth / 2 <= along - COVER_MARGIN:  # the card's inner edge is short of the lead
+            return name, float(fraction), side
+    return name, 1.0, side
+
+
+def trial_outcomes(task: Task, contenders: dict, indices, seed: int, scene: Scene, *, truth=None, task_model=None,
+                   progress: Optional[Callable[[], None]] = None, keep_images: bool = False) -> dict:
+    """Every contender's :class:`TrialOutcome` in the test scenes ``indices`` of ``seed``, in order.
+
+    Every scene starts in a world made anew (:meth:`Scene.rebuild`), whatever ran before it, so
+    any split of the indices between processes gives the outcomes of one serial run.
+    """
+    executor = Executor(scene)
+    outcomes = {name: [] for name in contenders}
+    for k in indices:
+        scene.rebuild()
+        poses = evaluation_poses(task, seed, k)
+        cover = occluder(task, truth, poses, seed, k)
+        for i, (name, make) in enumerate(contenders.items()):
+            scored = name != "fixed_path"
+            outcomes[name].append(run_trial(scene, task, make(scene), executor, poses, k, truth if scored else None,
+                                            keep_images and i == 0, task_model if scored else None, cover))
+            if progress:
+                progress()
+    return outcomes
 
 
 def evaluate(task: Task, contenders: dict, trials: int = 100, seed: int = 0, *, scene: Optional[Scene] = None,
@@ -167,18 +201,10 @@ def evaluate(task: Task, contenders: dict, trials: int = 100, seed: int = 0, *, 
     if int(trials) < 1:
         raise InvalidInput(f"trials must be at least 1, got {trials}")
     own = scene is None
-    scene = scene or Scene()
+    scene = scene or Scene(objects=task.bodies)
     try:
-        executor = Executor(scene)
-        outcomes = {name: [] for name in contenders}
-        for k in range(int(trials)):
-            poses = evaluation_poses(task, seed, k)
-            for i, (name, make) in enumerate(contenders.items()):
-                outcomes[name].append(run_trial(scene, task, make(scene), executor, poses, k,
-                                                truth if name != "fixed_path" else None,
-                                                keep_images and i == 0, task_model if name != "fixed_path" else None))
-                if progress:
-                    progress()
+        outcomes = trial_outcomes(task, contenders, range(int(trials)), seed, scene, truth=truth, task_model=task_model,
+                                  progress=progress, keep_images=keep_images)
         return {name: summarise(outs) for name, outs in outcomes.items()}
     finally:
         if own:
@@ -191,9 +217,10 @@ def summarise(outcomes: list) -> dict:
     for o in outcomes:
         if o.failure:
             failures[o.failure] += 1
-    keys = ("d_start", "d_end", "d_total", "d_start_xyz", "d_end_xyz", "d_grasp", "d_drop", "z_grasp")
     with_metrics = [o.metrics for o in outcomes if o.metrics]
-    metrics = {k: float(np.mean([m[k] for m in with_metrics])) for k in keys} if with_metrics else {}
+    keys = [k for k in (with_metrics[0] if with_metrics else {}) if k not in ("efficiency", "grasp_yaw_error")]
+    metrics = {k: float(np.nanmean([m[k] for m in with_metrics])) for k in keys
+               if np.isfinite([m[k] for m in with_metrics]).any()}
     effs = [m["efficiency"] for m in with_metrics if np.isfinite(m["efficiency"])]
     if effs:
         metrics["efficiency"] = float(np.mean(effs))
@@ -205,7 +232,7 @@ def summarise(outcomes: list) -> dict:
               "failed": [{"scene": o.scene_index, "failure": o.failure, "detail": o.detail}
                          for o in outcomes if not o.success]}
     rows = [r for o in outcomes for r in o.localisation]
-    grasp = [m["grasp_yaw_error"] for m in with_metrics]
+    grasp = [m["grasp_yaw_error"] for m in with_metrics if "grasp_yaw_error" in m]
     if rows or grasp:
         pos = np.array([r["position_m"] for r in rows]) if rows else np.zeros(0)
         yaw = np.degrees([r["yaw_rad"] for r in rows]) if rows else np.zeros(0)
@@ -219,4 +246,5 @@ def summarise(outcomes: list) -> dict:
     return result
 
 
-__all__ = ["FAILURES", "TrialOutcome", "evaluate", "evaluation_poses", "path_metrics", "run_trial", "summarise"]
+__all__ = ["FAILURES", "TrialOutcome", "evaluate", "evaluation_poses", "occluder", "path_metrics", "run_trial", "summarise",
+           "trial_outcomes"]

@@ -2,8 +2,8 @@
 
 The gripper closes while g >= 0.5 and opens below it. The grasp is physical: friction (with
 friction anchors) between fingers and object, the fingers coupled by a gear constraint; nothing is
-attached or teleported. Contacts of the robot with the table, the box and any object it is not
-holding between its fingers are recorded as collisions.
+attached or teleported. Contacts of the robot with the table, with a fixture (a container, the
+book, an obstacle, the hand) and of its arm with any other object are recorded as collisions.
 
 The gripper points straight down; its yaw about the vertical is given per sample (the learnt yaw
 of the plan, see :func:`executable_yaw`) or once for the whole path.
@@ -42,12 +42,15 @@ class ExecutionResult:
     tracking_error : float
         Largest distance between commanded and reached TCP positions over the path, metres.
     collisions : dict of str to int
-        Contact queries that found the robot touching ``table``, ``box`` or ``objects`` (objects
-        not held between both fingers).
+        Contact queries that found the robot touching the ``table``, each fixture (by its name:
+        ``box``, ``hand``, ...) or, with its arm, ``objects`` it may move.
     held : bool
         Both fingers touched an object while the gripper was closed and the object was lifted.
     lost : bool
         An object held that way left the fingers while the gripper was still commanded closed.
+    release : ndarray (3,) or None
+        Where the held object's base was when the gripper was first commanded open after holding
+        it (world metres); None if nothing was held then.
     yaw : ndarray (T,)
         Gripper yaw used per path sample, radians.
     """
@@ -58,6 +61,7 @@ class ExecutionResult:
     held: bool = False
     lost: bool = False
     yaw: np.ndarray = None
+    release: Optional[np.ndarray] = None
 
     @property
     def collided(self) -> bool:
@@ -188,30 +192,34 @@ class Executor:
 
         c = s.client
         others = [b for b in s.objects.values()]
-        collisions = {"table": 0, "box": 0, "objects": 0}
+        fixtures = {s.objects[name]: name for name in s.fixtures}
+        collisions = {"table": 0, **{name: 0 for name in fixtures.values()}, "objects": 0}
         reached = []
-        held_body = None
+        held_body = release = None
         held = lost = False
         lift_ref = {b: c.getBasePositionAndOrientation(b)[0][2] for b in others}
         step = 0
         for i, (q, close) in enumerate(zip(solutions, closed)):
+            if held and not close and release is None:  # the gripper is about to open on what it holds
+                release = np.array(c.getBasePositionAndOrientation(held_body)[0])
             s.command_arm([q[d] for d in s.arm_dof])
             s.command_gripper(bool(close))
             for _ in range(self.steps_per_sample):
                 c.stepSimulation()
                 step += 1
                 if step % CONTACT_EVERY == 0:
-                    held_body, held, lost = self._contacts(collisions, others, close, held_body, held, lost, lift_ref)
+                    held_body, held, lost = self._contacts(collisions, others, fixtures, close, held_body, held, lost,
+                                                           lift_ref)
             reached.append(s.tcp_position())
         s.step(SETTLE_STEPS)
         reached = np.array(reached)
         errors = np.linalg.norm(reached[APPROACH_SAMPLES:] - arr[:, 1:4], axis=1)
         return ExecutionResult(
             tcp=reached[APPROACH_SAMPLES:], tracking_error=float(errors.max()), collisions=collisions,
-            held=held, lost=lost, yaw=yaws.copy(),
+            held=held, lost=lost, yaw=yaws.copy(), release=release,
         )
 
-    def _contacts(self, collisions, others, close, held_body, held, lost, lift_ref):
+    def _contacts(self, collisions, others, fixtures, close, held_body, held, lost, lift_ref):
         s = self.scene
         c = s.client
         if c.getContactPoints(s.robot, s.table):
@@ -219,8 +227,8 @@ class Executor:
         gripper = set(s.gripper_links)
         for body in others:
             contacts = c.getContactPoints(s.robot, body)
-            if body == s.box:
-                collisions["box"] += bool(contacts)
+            if body in fixtures:
+                collisions[fixtures[body]] += bool(contacts)
                 continue
             if not contacts:
                 continue
@@ -230,6 +238,10 @@ class Executor:
             if close and all(f in links for f in s.finger_links):
                 if c.getBasePositionAndOrientation(body)[0][2] > lift_ref[body] + 0.01:
                     held, held_body = True, body
+        if held and close:  # what the gripper carries must not touch a fixture either (an obstacle)
+            for body, name in fixtures.items():
+                if c.getContactPoints(held_body, body):
+                    collisions[name] += 1
         if held and close and not lost:
             # Lost: the held object is no longer between the fingertips (3 cm from the TCP).
             pos = np.array(c.getBasePositionAndOrientation(held_body)[0])

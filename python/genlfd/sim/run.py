@@ -21,34 +21,46 @@ from genlfd.sim.teacher import record_demonstrations
 
 N_DEMOS = 5
 FRAME_SOURCES = ("image", "known")
+# Thesis Table 3.4: success over 100 random scenes of the original GenLfD (None: not measured there).
+THESIS_SUCCESS = {"pick-and-place": 0.60, "sorting": 0.50, "handover": 0.82, "glue-spine": 0.81}
+# The tasks `genlfd evaluate --task all` runs, in its table's order.
+ALL_TASKS = ("pick-and-place", "sorting", "handover", "glue-spine", "obstacle", "occlusion")
 
 
 def train_contenders(folder, task, frames: str = "image", n_components: int = DEFAULT_COMPONENTS, seed: int = 0,
                       model: str = "tpgmm"):
     """Train on a recorded folder with the ordinary pipeline; returns the task model, its training
-    summary, the frames' ground truth (for scoring) and the contenders to evaluate.
-
-    ``frames="image"``: the model finds its frames in the camera image (the robot's only sensor);
-    the contenders are the camera policy, the oracle (the same model on true lead poses) and the
-    fixed-path baseline. ``frames="known"``: the model is given the task objects' true poses.
-    """
-    from genlfd.demos import load_demonstrations
+    summary, the frames' ground truth (for scoring) and the contenders to evaluate
+    (:func:`contenders`)."""
     from genlfd.pipeline import train
-    from genlfd.sim.policy import CameraPolicy, FixedPathPolicy, LeadPosePolicy
-    from genlfd.sim.scoring import FrameTruth
 
     if frames not in FRAME_SOURCES:
         raise InvalidInput(f"frames must be one of {FRAME_SOURCES}, got {frames!r}")
     task_model, summary = train(folder, frames=frames, model=model, n_components=n_components, seed=seed)
+    truth, planners = contenders(task, task_model, folder)
+    return task_model, summary, truth, planners
+
+
+def contenders(task, task_model, folder) -> tuple:
+    """The frames' ground truth and the planners to evaluate a trained model by.
+
+    A model that finds its frames in images: the camera policy, the oracle (the same model on
+    true lead poses) and the fixed-path baseline. A model given the task objects' true poses
+    (``--frames known``): that model and the baseline.
+    """
+    from genlfd.demos import load_demonstrations
+    from genlfd.sim.policy import CameraPolicy, FixedPathPolicy, LeadPosePolicy
+    from genlfd.sim.scoring import FrameTruth
+
     truth = FrameTruth(task, task_model, folder)
     ds = load_demonstrations(folder).training_set()
     baseline = FixedPathPolicy(ds.paths)
     leads = LeadPosePolicy(task_model)
-    contenders = {}
-    if frames == "image":
+    planners = {}
+    if task_model.source == "image":
         camera = CameraPolicy(task_model)
-        contenders["model"] = lambda scene: camera.plan
-        contenders["oracle"] = lambda scene: (lambda obs: leads.plan(truth.true_leads(scene)))
+        planners["model"] = lambda scene: camera.plan
+        planners["oracle"] = lambda scene: (lambda obs: leads.plan(_true_leads(truth, scene)))
     else:
         names = task_model.frame_names
 
@@ -58,9 +70,83 @@ def train_contenders(folder, task, frames: str = "image", n_components: int = DE
 
             return plan
 
-        contenders["model"] = known
-    contenders["fixed_path"] = lambda scene: (lambda obs: baseline.plan())
-    return task_model, summary, truth, contenders
+        planners["model"] = known
+    planners["fixed_path"] = lambda scene: (lambda obs: baseline.plan())
+    return truth, planners
+
+
+def _true_leads(truth, scene) -> np.ndarray:
+    """The oracle's lead poses; a frame on a distractor has none (its pose in a scene is unknown)."""
+    from genlfd.errors import FrameNotFound
+
+    poses = truth.true_leads(scene)
+    missing = [o.name for o, row in zip(truth.owners, poses) if not np.isfinite(row).all()]
+    if missing:
+        raise FrameNotFound(f"the oracle knows no true pose for frame(s) {', '.join(missing)}: they sit on no task object")
+    return poses
+
+
+def _share(job: tuple) -> dict:
+    """One worker's share of a parallel evaluation: the outcomes of its test scenes."""
+    from genlfd.sim.evaluation import trial_outcomes
+    from genlfd.task_model import TaskModel
+
+    task_name, folder, model_file, seed, indices = job
+    task = get_task(task_name)
+    task_model = TaskModel.load(model_file)
+    truth, planners = contenders(task, task_model, folder)
+    with Scene(objects=task.bodies) as scene:
+        outcomes = trial_outcomes(task, planners, indices, seed, scene, truth=truth, task_model=task_model)
+    for outs in outcomes.values():
+        for o in outs:
+            o.image = None
+    return outcomes
+
+
+def evaluate_parallel(task, task_model, folder, planners: dict, truth, trials: int, seed: int, jobs: int, scene=None,
+                      progress=None) -> dict:
+    """:func:`genlfd.sim.evaluation.evaluate` with the test scenes shared among ``jobs`` processes.
+
+    Every scene starts in a world made anew, so the outcomes equal a serial run's (tested); the
+    workers load the trained model from a file and rebuild the same contenders.
+    ``jobs`` 1 runs serially in this process (on ``scene``).
+    """
+    import concurrent.futures
+    import multiprocessing
+    import tempfile
+
+    from genlfd.sim.evaluation import summarise
+
+    if int(jobs) <= 1 or int(trials) <= 1:
+        return evaluate(task, planners, trials, seed, scene=scene, truth=truth, task_model=task_model,
+                        progress=progress)
+    per = max(1, min(5, -(-int(trials) // int(jobs))))
+    shares = [list(range(k, min(k + per, int(trials)))) for k in range(0, int(trials), per)]
+    outcomes = {name: [] for name in planners}
+    with tempfile.TemporaryDirectory(prefix="genlfd-eval-") as tmp:
+        model_file = Path(tmp) / "task.model"
+        task_model.save(model_file)
+        context = multiprocessing.get_context("spawn")  # a fresh interpreter: no forked simulator or thread pool
+        with concurrent.futures.ProcessPoolExecutor(max_workers=int(jobs), mp_context=context) as pool:
+            futures = [pool.submit(_share, (task.name, str(folder), str(model_file), int(seed), share))
+                       for share in shares]
+            for share, future in zip(shares, futures):
+                for name, outs in future.result().items():
+                    outcomes[name].extend(outs)
+                if progress:
+                    for _ in range(len(planners) * len(share)):
+                        progress()
+    return {name: summarise(sorted(outs, key=lambda o: o.scene_index)) for name, outs in outcomes.items()}
+
+
+def default_jobs() -> int:
+    """Worker processes of a parallel evaluation by default: the cores this process may use."""
+    import os
+
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
 
 
 def figures(result: dict, summary: dict, truth) -> dict:
@@ -93,13 +179,14 @@ def _contenders_total(frames: str) -> int:
 
 def run_evaluate(task_name: str, trials: int, seed: int, demos_folder=None, n_demos: int = N_DEMOS,
                  n_components: int = DEFAULT_COMPONENTS, show_progress: bool = True, model: str = "tpgmm",
-                 frames: str = "image") -> dict:
-    """Teach (or load) demonstrations, train, and evaluate every contender over ``trials`` new scenes."""
+                 frames: str = "image", jobs: int = 1) -> dict:
+    """Teach (or load) demonstrations, train, and evaluate every contender over ``trials`` new
+    scenes, in ``jobs`` processes (:func:`evaluate_parallel`)."""
     import tempfile
 
     task = get_task(task_name)
     bar = ProgressBar((0 if demos_folder else n_demos) + 1 + _contenders_total(frames) * trials, enabled=show_progress)
-    scene = Scene()
+    scene = Scene(objects=task.bodies)
     tmp = None
     try:
         if demos_folder is None:
@@ -110,8 +197,8 @@ def run_evaluate(task_name: str, trials: int, seed: int, demos_folder=None, n_de
         bar.set_stage("training")
         task_model, summary, truth, contenders = train_contenders(demos_folder, task, frames, n_components, seed, model)
         bar.advance(1, "testing")
-        result = evaluate(task, contenders, trials, seed, scene=scene, truth=truth, task_model=task_model,
-                          progress=lambda: bar.advance(1))
+        result = evaluate_parallel(task, task_model, demos_folder, contenders, truth, trials, seed, jobs, scene=scene,
+                                   progress=lambda: bar.advance(1))
     finally:
         bar.close()
         scene.close()
@@ -119,7 +206,7 @@ def run_evaluate(task_name: str, trials: int, seed: int, demos_folder=None, n_de
             tmp.cleanup()
     out = figures(result, summary, truth)
     out.update(task=task.name, seed=int(seed), n_demos=len(summary["training"]), n_components=int(n_components),
-               model=model, frames=frames)
+               model=model, frames=frames, thesis_success_rate=THESIS_SUCCESS.get(task.name))
     return out
 
 
@@ -134,7 +221,7 @@ def run_demo(output, seed: int = 0, n_demos: int = N_DEMOS, n_scenes: int = 20, 
     task = get_task(task_name)
     output = Path(output)
     bar = ProgressBar(n_demos + 2 + _contenders_total(frames) * n_scenes + 2, enabled=show_progress)
-    scene = Scene()
+    scene = Scene(objects=task.bodies)
     try:
         bar.set_stage("recording demonstrations")
         demo_folder = output / "demonstrations"
@@ -159,6 +246,22 @@ def run_demo(output, seed: int = 0, n_demos: int = N_DEMOS, n_scenes: int = 20, 
     out["report"] = str(index)
     out["wall_time_s"] = time.perf_counter() - start
     return out
+
+
+def all_tasks_table(results: dict) -> str:
+    """One row per task of ``genlfd evaluate --task all``: success beside the oracle, the fixed
+    path and the thesis's Table 3.4, and the failures by cause."""
+    from genlfd.report.table import format_table
+
+    rows = []
+    for name, r in results.items():
+        thesis = THESIS_SUCCESS.get(name)
+        causes = ", ".join(f"{k.replace('_', ' ')} {v}" for k, v in r["failures"].items() if v) or "none"
+        rows.append([name, r["n_trials"], f"{r['success_rate']:.2f}",
+                     f"{r['oracle_success_rate']:.2f}" if "oracle_success_rate" in r else "",
+                     f"{r['fixed_path_success_rate']:.2f}", f"{thesis:.2f}" if thesis is not None else "-", causes])
+    return format_table(["task", "scenes", "success", "oracle", "fixed path", "thesis (Table 3.4)", "model failures"],
+                        rows)
 
 
 def model_name(result: dict) -> str:

@@ -1,5 +1,6 @@
-"""The simulated workcell: a UR5 with a parallel-jaw gripper on a table, a cube, an open box, a few
-flat distractors and an overhead camera (PyBullet, headless by default).
+"""The simulated workcell: a UR5 with a parallel-jaw gripper on a table, a task's objects (the cube
+and the open box by default; :data:`genlfd.sim.workcell.BODIES`), a few flat distractors and an
+overhead camera (PyBullet, headless by default).
 
 World frame: the robot base at the origin on the table top (z = 0), x away from the robot.
 Settings (friction, gear constraint, motor gains, solver iterations) follow measurements of a
@@ -12,12 +13,13 @@ import contextlib
 import math
 import os
 import sys
+from typing import Sequence
 
 import numpy as np
 
 from genlfd.errors import GenlfdError, InvalidInput
 from genlfd.observation import Observation
-from genlfd.sim import assets
+from genlfd.sim import assets, workcell
 from genlfd.sim.camera import depth_buffer_to_metres, opengl_to_camera
 from genlfd.sim.distractors import DISTRACTORS, card_geometry, half_extents
 # The workcell's geometry, here too for the modules that import it from the scene.
@@ -88,16 +90,25 @@ class Scene:
     textures : str
         Texture variant, a key of :data:`genlfd.sim.assets.TEXTURE_VARIANTS`.
 
+    objects : sequence of str
+        The task objects to build (keys of :data:`genlfd.sim.workcell.BODIES`; a task's
+        ``Task.bodies``); the default is pick-and-place's cube and box.
+
     Attributes
     ----------
     objects : dict of str to int
-        Body id of every object: ``cube``, ``box`` and the distractors.
+        Body id of every object: the task objects and the distractors.
+    task_objects : dict of str to int
+        Body ids of the task objects alone.
+    fixtures : set of str
+        The task objects that never move (containers, the book, obstacles, the hand): the robot
+        must not touch them.
     distractors : dict of str to int
         Body ids of the distractors alone (:data:`genlfd.sim.distractors.DISTRACTORS`).
     """
 
     def __init__(self, gui: bool = False, image_size: tuple[int, int] = DEFAULT_IMAGE_SIZE, texture_seed: int = 7,
-                 textures: str = DEFAULT_TEXTURES):
+                 textures: str = DEFAULT_TEXTURES, objects: Sequence[str] = ("cube", "box")):
         self.width, self.height = (int(image_size[0]), int(image_size[1]))
         if self.width < 16 or self.height < 16:
             raise InvalidInput(f"image_size must be at least 16 x 16 pixels, got {image_size}")
@@ -109,25 +120,39 @@ class Scene:
 
             self.p = p
             self.client = BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
+        self.textures = textures
+        self._texture_seed = int(texture_seed)
+        self._object_names = tuple(dict.fromkeys(objects))
+        self._build()
+
+    def _build(self) -> None:
+        """Make the world: physics settings, textures, table, robot, objects, camera, the arm at home."""
         c = self.client
         c.setGravity(0, 0, -9.81)
         c.setTimeStep(TIME_STEP)
         c.setPhysicsEngineParameter(numSolverIterations=SOLVER_ITERATIONS, numSubSteps=0)
-        self.textures = textures
-        self._textures = {part: c.loadTexture(str(assets.part_texture(part, texture_seed, textures)))
+        self._textures = {part: c.loadTexture(str(assets.part_texture(part, self._texture_seed, self.textures)))
                           for part in assets.PART_LOOKS}
         self.table = self._make_table()
         self._load_robot()
-        self.cube = self._make_cube()
-        self.box = self._make_box()
+        self.task_objects = {name: self._make_body(name) for name in self._object_names}
+        self.fixtures = {name for name in self.task_objects if workcell.body(name).mass == 0}
         self.distractors = self._make_distractors()
-        self.objects = {"cube": self.cube, "box": self.box, **self.distractors}
+        self.objects = {**self.task_objects, **self.distractors}
         self._cards: list[int] = []
         self._view = c.computeViewMatrix(CAMERA_EYE, CAMERA_TARGET, CAMERA_UP)
         self._proj = c.computeProjectionMatrixFOV(CAMERA_FOV_DEG, self.width / self.height, CAMERA_NEAR, CAMERA_FAR)
         self.camera = opengl_to_camera(self._view, self._proj, self.width, self.height)
         self.home_joints = self._solve_home()
         self.reset_robot()
+
+    def rebuild(self) -> None:
+        """Make the world anew, as a new Scene would (the same body ids). What happened before
+        leaves no trace (Bullet keeps contact and solver caches that a state restore does not
+        clear), so an episode started after a rebuild does not depend on earlier ones: a
+        parallel evaluation equals a serial one."""
+        self.client.resetSimulation()
+        self._build()
 
     # ----------------------------------------------------------------------------------------------
     # construction
@@ -183,50 +208,24 @@ class Scene:
             c.GEOM_MESH, fileName=str(assets.pybullet_data_file("cube.obj")), meshScale=list(size), visualFramePosition=offset
         )
 
-    def _make_cube(self) -> int:
+    def _make_body(self, name: str) -> int:
+        """One task object of :data:`~genlfd.sim.workcell.BODIES`, built from its boxes."""
         c = self.client
-        h = CUBE_SIZE / 2
-        col = c.createCollisionShape(c.GEOM_BOX, halfExtents=(h, h, h))
-        vis = self._textured_mesh((CUBE_SIZE,) * 3)
-        body = c.createMultiBody(CUBE_MASS, col, vis, basePosition=(0.45, -0.25, h))
-        c.changeVisualShape(body, -1, textureUniqueId=self._textures["cube"], rgbaColor=(1, 1, 1, 1))
-        c.changeDynamics(
-            body, -1, lateralFriction=CONTACT_FRICTION, spinningFriction=SPINNING_FRICTION, frictionAnchor=1
-        )
-        return body
-
-    def _box_parts(self):
-        """(half extents, centre) of the floor and four walls in the box frame (origin on the table)."""
-        half_in = BOX_INNER / 2
-        out = half_in + BOX_WALL
-        parts = [((out, out, BOX_FLOOR / 2), (0, 0, BOX_FLOOR / 2))]
-        wall_z = BOX_HEIGHT / 2
-        for sx, sy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-            if sx:
-                half = (BOX_WALL / 2, out, BOX_HEIGHT / 2)
-                centre = (sx * (half_in + BOX_WALL / 2), 0, wall_z)
-            else:
-                half = (half_in, BOX_WALL / 2, BOX_HEIGHT / 2)
-                centre = (0, sy * (half_in + BOX_WALL / 2), wall_z)
-            parts.append((half, centre))
-        return parts
-
-    def _make_box(self) -> int:
-        c = self.client
-        parts = self._box_parts()
-        col = c.createCollisionShapeArray(
-            [c.GEOM_BOX] * len(parts), halfExtents=[h for h, _ in parts], collisionFramePositions=[o for _, o in parts]
-        )
+        spec = workcell.body(name)
+        halves = [h for h, _ in spec.parts]
+        centres = [o for _, o in spec.parts]
+        col = c.createCollisionShapeArray([c.GEOM_BOX] * len(halves), halfExtents=halves,
+                                          collisionFramePositions=centres)
         mesh = str(assets.pybullet_data_file("cube.obj"))
-        vis = c.createVisualShapeArray(
-            [c.GEOM_MESH] * len(parts),
-            fileNames=[mesh] * len(parts),
-            meshScales=[[2 * v for v in h] for h, _ in parts],
-            visualFramePositions=[o for _, o in parts],
-        )
-        body = c.createMultiBody(0, col, vis, basePosition=(0.45, 0.25, 0))
-        c.changeVisualShape(body, -1, textureUniqueId=self._textures["box"], rgbaColor=(1, 1, 1, 1))
-        c.changeDynamics(body, -1, lateralFriction=CONTACT_FRICTION)
+        vis = c.createVisualShapeArray([c.GEOM_MESH] * len(halves), fileNames=[mesh] * len(halves),
+                                       meshScales=[[2 * v for v in h] for h in halves], visualFramePositions=centres)
+        body = c.createMultiBody(spec.mass, col, vis, basePosition=(_PARKING[0], _PARKING[1], spec.base_z))
+        c.changeVisualShape(body, -1, textureUniqueId=self._textures[spec.look], rgbaColor=(1, 1, 1, 1))
+        if spec.mass > 0:
+            c.changeDynamics(body, -1, lateralFriction=CONTACT_FRICTION, spinningFriction=SPINNING_FRICTION,
+                             frictionAnchor=1)
+        else:
+            c.changeDynamics(body, -1, lateralFriction=CONTACT_FRICTION)
         return body
 
     def _make_distractors(self) -> dict[str, int]:
@@ -284,22 +283,26 @@ class Scene:
     def place(self, poses: dict[str, ObjectPose]) -> None:
         """Reset the arm and put each named object at its pose, at rest on the table.
 
-        Distractors not named are parked out of view; cards laid by :meth:`cover` are removed.
+        Objects not named are parked out of view; cards laid by :meth:`cover` are removed.
         """
         c = self.client
         unknown = set(poses) - set(self.objects)
         if unknown:
             raise InvalidInput(f"unknown object(s) {sorted(unknown)}; the scene has {sorted(self.objects)}")
-        self.reset_robot()
         for card in self._cards:
             c.removeBody(card)
         self._cards = []
+        self.reset_robot()
         for k, (name, body) in enumerate(self.distractors.items()):
             if name not in poses:
                 park = (_PARKING[0] - 0.3 * k, *_PARKING[1:])
                 c.resetBasePositionAndOrientation(body, park, (0, 0, 0, 1))
+        for k, (name, body) in enumerate(self.task_objects.items()):
+            if name not in poses:
+                park = (_PARKING[0] - 0.3 * k, _PARKING[1] + 1.0, workcell.body(name).base_z)
+                c.resetBasePositionAndOrientation(body, park, (0, 0, 0, 1))
         for name, pose in poses.items():
-            z = CUBE_SIZE / 2 if name == "cube" else 0.0
+            z = workcell.body(name).base_z if name in self.task_objects else 0.0
             body = self.objects[name]
             c.resetBasePositionAndOrientation(body, (pose.x, pose.y, z), c.getQuaternionFromEuler((0, 0, pose.yaw)))
             c.resetBaseVelocity(body, (0, 0, 0), (0, 0, 0))
@@ -341,18 +344,17 @@ class Scene:
             raise InvalidInput(f"unknown object {name!r}; the scene has {sorted(self.objects)}") from None
 
     def object_pose(self, name: str) -> tuple[np.ndarray, float]:
-        """Base position (3,) in metres and yaw (radians) of a named object (the cube's base is its
-        centre; the box's and the distractors' lie on the table under their centres)."""
+        """Base position (3,) in metres and yaw (radians) of a named object (a movable task object's
+        base is its centre; the fixtures' and the distractors' lie on the table under their centres)."""
         pos, orn = self.client.getBasePositionAndOrientation(self._body(name))
         return np.array(pos), float(self.client.getEulerFromQuaternion(orn)[2])
 
     def object_top_height(self, name: str) -> float:
-        """Height of the object's top face (cube, distractors) or rim (box) above the table when
-        upright, metres."""
+        """Height of the object's top face (a container: its rim) above the table when upright, metres."""
         self._body(name)
         if name in DISTRACTORS:
             return DISTRACTORS[name][2]
-        return CUBE_SIZE if name == "cube" else BOX_HEIGHT
+        return workcell.body(name).top
 
     def tcp_position(self) -> np.ndarray:
         state = self.client.getLinkState(self.robot, self.tcp_link, computeForwardKinematics=True)

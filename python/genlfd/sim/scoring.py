@@ -75,10 +75,12 @@ class FrameTruth:
             local = np.stack([(Pose2(o[m, 0], o[m, 1], o[m, 3]).inverse() * Pose2(*lead[m])).translation
                               for m in range(len(o))])
             spread = float(np.sqrt(((local - local.mean(0)) ** 2).sum(1).mean()))
-            if best is None or spread < best[0]:
+            # Rigid with several objects (fixtures never move): the one whose centre is nearest.
+            rank = (spread >= RIGID_SPREAD, float(np.hypot(*local.mean(0))) if spread < RIGID_SPREAD else spread)
+            if best is None or rank < best[0]:
                 da = float(np.angle(np.mean(np.exp(1j * (lead[:, 2] - o[:, 3])))))
-                best = (spread, obj, (float(local[:, 0].mean()), float(local[:, 1].mean()), da))
-        if best is not None and best[0] < RIGID_SPREAD:
+                best = (rank, obj, (float(local[:, 0].mean()), float(local[:, 1].mean()), da))
+        if best is not None and not best[0][0]:
             return FrameOwner(name, best[1], best[2])
         spread = float(np.sqrt(((lead[:, :2] - lead[:, :2].mean(0)) ** 2).sum(1).mean()))
         if spread < STATIC_SPREAD:

@@ -1,79 +1,19 @@
-"""The scripted teacher: demonstrates pick-and-place the way a person did in the original tool.
-
-It clicks four waypoints (pre-grasp above the cube, grasp, a midway point, drop above the box),
-each with a gripper state, and the path is the straight-line interpolation through them at
-constant speed, resampled to 200 samples ``t = 0.01 .. 2.00``. Two waits are added where the
-gripper changes (the speed there is zero): the gripper closes at the grasp before the arm lifts,
-and the drop's open state is held for the last samples, so the regressed gripper channel really
-crosses 0.5 at both places.
+"""The scripted teacher: demonstrates a task the way a person did in the original tool, by clicking
+the waypoints the task names (:meth:`genlfd.sim.tasks.Task.waypoints`) on the table; the path
+runs through them at constant speed (:func:`genlfd.sim.waypoints.interpolate`), with the
+gripper's yaw in a sixth column.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
 
 from genlfd.errors import InvalidInput
-from genlfd.sim.tasks import DROP_CLEARANCE, GRASP_HEIGHT, MIDWAY_HEIGHT, PRE_GRASP_CLEARANCE, Task
-from genlfd.sim.scene import BOX_HEIGHT, CUBE_SIZE, ObjectPose
-
-N_SAMPLES = 200
-T_FIRST, T_LAST = 0.01, 2.00
-
-
-@dataclass(frozen=True)
-class Waypoint:
-    """A clicked point (world metres) and the gripper state chosen there (0 open, 1 closed)."""
-
-    position: tuple[float, float, float]
-    gripper: float
-    hold: int = 0  # samples spent standing still at the waypoint after arriving
-
-
-def pick_and_place_waypoints(cube: ObjectPose, box: ObjectPose, grasp_hold: int = 10, drop_hold: int = 12) -> list[Waypoint]:
-    """The four waypoints a person would click for these object poses."""
-    pre = (cube.x, cube.y, CUBE_SIZE + PRE_GRASP_CLEARANCE)
-    grasp = (cube.x, cube.y, GRASP_HEIGHT)
-    mid = ((cube.x + box.x) / 2, (cube.y + box.y) / 2, MIDWAY_HEIGHT)
-    drop = (box.x, box.y, BOX_HEIGHT + DROP_CLEARANCE)
-    return [Waypoint(pre, 0.0), Waypoint(grasp, 1.0, grasp_hold), Waypoint(mid, 1.0), Waypoint(drop, 0.0, drop_hold)]
-
-
-def interpolate(waypoints: list[Waypoint], n_samples: int = N_SAMPLES) -> np.ndarray:
-    """Constant-speed straight-line path through ``waypoints``, with their holds.
-
-    Returns
-    -------
-    path : ndarray, shape (n_samples, 5)
-        Columns t (s), x, y, z (m), g. A moving sample carries the gripper state of the waypoint
-        its segment starts at; the samples of a hold carry the state of the waypoint held.
-    """
-    if len(waypoints) < 2:
-        raise InvalidInput("a path needs at least 2 waypoints")
-    pts = np.array([w.position for w in waypoints], float)
-    holds = sum(w.hold for w in waypoints[1:]) + waypoints[0].hold
-    n_move = n_samples - 1 - holds
-    lengths = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    if n_move < len(lengths) or lengths.sum() <= 0:
-        raise InvalidInput(f"{n_samples} samples cannot hold {len(lengths)} segments and {holds} waiting samples")
-    # Samples per segment proportional to its length (largest remainders), at least one each.
-    share = lengths / lengths.sum() * n_move
-    counts = np.maximum(np.floor(share).astype(int), 1)
-    while counts.sum() < n_move:
-        counts[np.argmax(share - counts)] += 1
-    while counts.sum() > n_move:
-        counts[np.argmax(counts - share)] -= 1
-    rows = [(*pts[0], waypoints[0].gripper)] * (1 + waypoints[0].hold)
-    for i, n in enumerate(counts):
-        g = waypoints[i].gripper
-        for j in range(1, n + 1):
-            rows.append((*(pts[i] + (pts[i + 1] - pts[i]) * j / n), g))
-        rows.extend([(*pts[i + 1], waypoints[i + 1].gripper)] * waypoints[i + 1].hold)
-    xyzg = np.array(rows, float)
-    t = np.round(np.linspace(T_FIRST, T_LAST, n_samples), 10)
-    return np.column_stack([t, xyzg])
+from genlfd.sim.tasks import Task
+from genlfd.sim.waypoints import Waypoint, interpolate
+from genlfd.sim.workcell import ObjectPose
 
 
 class ScriptedTeacher:
@@ -94,14 +34,11 @@ class ScriptedTeacher:
         self.drop_hold = drop_hold
 
     def waypoints(self, poses: dict[str, ObjectPose]) -> list[Waypoint]:
-        return pick_and_place_waypoints(poses[self.task.pick], poses[self.task.place], self.grasp_hold, self.drop_hold)
+        return self.task.waypoints(poses, self.grasp_hold, self.drop_hold)
 
     def yaw(self, poses: dict[str, ObjectPose]) -> float:
-        """The gripper yaw a person chooses: square to the picked object, the turn nearest the
-        wrist's home (:func:`genlfd.sim.frames.gripper_yaw`), held for the whole motion."""
-        from genlfd.sim.frames import gripper_yaw
-
-        return gripper_yaw(poses[self.task.pick].yaw, self.task.pick_symmetry)
+        """The gripper yaw the task's person chooses, held for the whole motion (radians)."""
+        return self.task.teacher_yaw(poses)
 
     def path(self, poses: dict[str, ObjectPose]) -> np.ndarray:
         """The demonstrated path (200, 6): t, x, y, z, g and the gripper yaw (radians)."""
@@ -109,19 +46,13 @@ class ScriptedTeacher:
         return np.column_stack([xyzg, np.full(len(xyzg), self.yaw(poses))])
 
 
-def grasp_index(path: np.ndarray) -> int:
-    """Index of the first sample whose gripper channel closes (g >= 0.5); the last sample if none."""
-    closed = np.flatnonzero(np.asarray(path)[:, 4] >= 0.5)
-    return int(closed[0]) if len(closed) else len(path) - 1
-
-
 def record_demonstrations(task: Task, folder, n_demos: int, seed: int = 0, *, scene=None, progress=None,
                           max_attempts: Optional[int] = None, overwrite: bool = False, n_validation: int = 0,
                           resume: bool = False) -> list[dict]:
     """Teach ``n_demos`` successful demonstrations in random scenes and write each one at once.
 
-    A demonstration is kept only if executing it in the simulator succeeds (the cube at rest in
-    the box, no collision); the camera image is taken before the motion. What a real recording
+    A demonstration is kept only if executing it in the simulator succeeds (the task's
+    :meth:`~genlfd.sim.tasks.Task.judge`); the camera image is taken before the motion. What a real recording
     holds is written: image, depth, camera, the path with the gripper's yaw and state. The
     objects' true poses go into the folder as known frames too, for scoring and for
     ``--frames known``; training on image frames never reads them.
@@ -165,7 +96,7 @@ def record_demonstrations(task: Task, folder, n_demos: int, seed: int = 0, *, sc
         raise InvalidInput(f"n_demos must be at least 1 and n_validation at least 0, got {n_demos}, {n_validation}")
     total = int(n_demos) + int(n_validation)
     own = scene is None
-    scene = scene or Scene()
+    scene = scene or Scene(objects=task.bodies)
     staged = None
     try:
         writer, first = None, 0
@@ -194,7 +125,7 @@ def record_demonstrations(task: Task, folder, n_demos: int, seed: int = 0, *, sc
             obs = scene.observe()
             path = teacher.path(poses)
             result = executor.execute(path[:, :5], yaw=path[:, 5])
-            if not (task.success(scene) and not result.collided):
+            if not task.judge(scene, poses, result).success:
                 continue
             if writer is not None:
                 writer.metadata["source"]["scenes_tried"] = k + 1  # where a resumed recording goes on

@@ -1,0 +1,151 @@
+"""The thesis's tasks in the workcell: each task's teacher succeeds when replayed, its success
+check says no to what fails, the hand is found by the hand detector, the occluder really hides
+the lead keypoint, and a parallel evaluation equals the serial one."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+from genlfd.cli import main as cli_main
+from genlfd.hands import SkinHandDetector, hand_frame
+from genlfd.sim import Executor, Scene, ScriptedTeacher, get_task
+from genlfd.sim.evaluation import evaluation_poses, occluder
+from genlfd.sim.tasks import FAILURES
+from genlfd.sim.tasks.glue_spine import SPINE_TOLERANCE, spine, spine_coverage
+from genlfd.sim.workcell import BOOK, CUBE_SIZE, ObjectPose
+
+# Replayed scenes per task (the issue's figure is 100; CI replays 20).
+N_REPLAY = int(os.environ.get("GENLFD_SIM_TASK_SCENES", "20"))
+# Teacher replays that must succeed, as a share: the issue's 99 of 100.
+REPLAY_SHARE = {"sorting": 0.99, "handover": 0.99, "glue-spine": 0.99, "obstacle": 0.99, "two-obstacles": 0.99}
+
+
+@pytest.mark.parametrize("name", sorted(REPLAY_SHARE))
+def test_each_tasks_teacher_succeeds_when_replayed(name):
+    task = get_task(name)
+    teacher = ScriptedTeacher(task)
+    failures = []
+    with Scene(objects=task.bodies) as scene:
+        executor = Executor(scene)
+        for k, poses in enumerate(task.scene_poses(seed=2024, n=N_REPLAY)):
+            scene.place(poses)
+            scene.step(5)
+            path = teacher.path(poses)
+            verdict = task.judge(scene, poses, executor.execute(path[:, :5], yaw=path[:, 5]))
+            if not verdict.success:
+                failures.append((k, verdict.failure, verdict.detail))
+    assert len(failures) <= math.floor(N_REPLAY * (1 - REPLAY_SHARE[name])), failures
+
+
+def test_a_fixed_path_fails_where_the_objects_moved():
+    """The success checks say no: the first scene's demonstration replayed in another scene."""
+    for name in ("sorting", "handover", "glue-spine"):
+        task = get_task(name)
+        first, other = task.scene_poses(seed=3, n=2)
+        path = ScriptedTeacher(task).path(first)
+        with Scene(objects=task.bodies) as scene:
+            scene.place(other)
+            scene.step(5)
+            verdict = task.judge(scene, other, Executor(scene).execute(path[:, :5], yaw=path[:, 5]))
+        assert not verdict.success and verdict.failure in FAILURES, (name, verdict)
+
+
+def test_spine_coverage_counts_the_traced_length_within_the_tolerance():
+    """Hand-built tip traces against a book at a known pose."""
+    pose = ObjectPose(0.5, 0.0, math.pi / 2)  # the spine then runs along world y at x = 0.5 + width/2
+    a, b = spine(pose)
+    assert np.allclose(a, (0.5 + BOOK[1] / 2, -BOOK[0] / 2)) and np.allclose(b, (0.5 + BOOK[1] / 2, BOOK[0] / 2))
+    z = BOOK[2] + 0.01
+    along = np.linspace(0, 1, 50)[:, None]
+    half = a + (b - a) * along * 0.5  # the first half of the spine, on the line
+    assert spine_coverage(np.column_stack([half, np.full(50, z)]), pose) == pytest.approx(0.5, abs=0.01)
+    off = np.column_stack([a + (b - a) * along + (2 * SPINE_TOLERANCE, 0), np.full(50, z)])
+    assert spine_coverage(off, pose) == 0.0  # parallel, 10 mm off
+    high = np.column_stack([a + (b - a) * along, np.full(50, z + 0.05)])
+    assert spine_coverage(high, pose) == 0.0  # on the line, but 5 cm over the bead height
+
+
+def test_the_simulated_hand_is_found_and_nothing_else_is_taken_for_one():
+    task = get_task("handover")
+    n = int(os.environ.get("GENLFD_SIM_HAND_SCENES", "30"))
+    with Scene(objects=task.bodies) as scene:
+        detector = SkinHandDetector.for_camera(scene.camera)
+        found = []
+        for poses in task.scene_poses(seed=11, n=n):
+            scene.place(poses)
+            frame = hand_frame(scene.observe().bgr, scene.camera, detector)
+            if frame is not None:
+                found.append(np.hypot(frame[0] - poses["hand"].x, frame[1] - poses["hand"].y))
+        # the hand's box centre lies between the palm's centre and the finger tips: within 6 cm
+        assert len(found) >= math.ceil(0.99 * n) and max(found) < 0.06
+        for poses in get_task("pick-and-place").scene_poses(seed=11, n=5):  # the same cell, no hand
+            scene.place({k: v for k, v in poses.items() if k in scene.objects})
+            assert hand_frame(scene.observe().bgr, scene.camera, detector) is None
+
+
+def test_the_occluders_card_hides_the_lead_keypoint_in_the_render():
+    """The card of an occlusion scene covers at least a third of the cube and lies over the model
+    frame's lead keypoint: the segmentation shows the card, not the cube, at that pixel."""
+    from types import SimpleNamespace
+
+    task = get_task("occlusion")
+    lead = (0.012, -0.008, 0.3)  # a lead keypoint on the cube's top face, 14 mm off its centre
+    truth = SimpleNamespace(owners=[SimpleNamespace(object="cube", offset=lead)])
+    with Scene(objects=task.bodies) as scene:
+        for k in range(4):
+            poses = evaluation_poses(task, 0, k)
+            name, fraction, side = occluder(task, truth, poses, 0, k)
+            assert name == "cube" and fraction >= 1 / 3
+            scene.place(poses)
+            card = scene.cover(name, fraction, side)
+            obs, seg = scene.observe(segmentation=True)
+            cube = poses["cube"]
+            c, s = math.cos(cube.yaw), math.sin(cube.yaw)
+            world = (cube.x + c * lead[0] - s * lead[1], cube.y + s * lead[0] + c * lead[1], 0.05)
+            u, v = obs.camera.world_to_pixel(np.array([world]))[0]
+            assert seg[int(round(v)), int(round(u))] == card
+            scene.place(poses)
+            bare_obs, bare = scene.observe(segmentation=True)
+            top = (bare == scene.objects["cube"]) & (np.abs(bare_obs.depth - (obs.camera.position[2] - CUBE_SIZE)) < 0.002)
+            assert ((seg == card) & top).sum() >= (1 / 3 - 0.03) * top.sum()  # a third of the top face hidden
+
+
+def test_parallel_evaluation_equals_the_serial_one(tmp_path):
+    """Two processes and one give the same outcomes, scene by scene."""
+    from genlfd.sim.run import contenders, evaluate_parallel
+    from genlfd.sim.teacher import record_demonstrations
+    from genlfd.pipeline import train
+
+    task = get_task("sorting")
+    folder = tmp_path / "demos"
+    record_demonstrations(task, folder, 5, seed=4)
+    task_model, _ = train(folder, seed=4)
+    truth, planners = contenders(task, task_model, folder)
+    serial = evaluate_parallel(task, task_model, folder, planners, truth, 4, 9, jobs=1)
+    parallel = evaluate_parallel(task, task_model, folder, planners, truth, 4, 9, jobs=2)
+    for name in planners:
+        a, b = serial[name]["trials"], parallel[name]["trials"]
+        assert [o.scene_index for o in b] == [0, 1, 2, 3]
+        assert [(o.success, o.failure) for o in a] == [(o.success, o.failure) for o in b]
+        for x, y in zip(a, b):
+            assert (x.path is None) == (y.path is None)
+            if x.path is not None:
+                assert np.array_equal(x.path, y.path)
+            if x.execution is not None:
+                assert np.array_equal(x.execution.tcp, y.execution.tcp)
+
+
+def test_every_task_evaluates_end_to_end_with_one_table(capsys):
+    assert cli_main(["evaluate", "--task", "all", "--trials", "1", "--seed", "1", "--jobs", "2", "--json"]) == 0
+    out = capsys.readouterr().out
+    data = json.loads(out.strip().splitlines()[-1])
+    assert list(data["tasks"]) == ["pick-and-place", "sorting", "handover", "glue-spine", "obstacle", "occlusion"]
+    for name, result in data["tasks"].items():
+        assert result["task"] == name and result["n_trials"] == 1 and set(result["failures"]) == set(FAILURES)
+        assert {"success_rate", "fixed_path_success_rate", "oracle_success_rate", "learnt"} <= set(result)
+    assert "thesis (Table 3.4)" in out
