@@ -5,7 +5,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 DEB_PACKAGES=(build-essential cmake ninja-build pkg-config libeigen3-dev libopencv-dev
-              nlohmann-json3-dev catch2)
+              nlohmann-json3-dev catch2
+              chromium chromium-driver)  # the workbench's browser tests (tests/python/test_workbench_browser.py)
 PYTHON=${PYTHON:-python3}
 
 missing=()
