@@ -107,10 +107,10 @@ function nearest(p) {
   return best;
 }
 
-$("scene-canvas").addEventListener("pointerdown", async (event) => {
-  const p = imagePoint(event.currentTarget, event);
-  const hit = nearest(p);
-  if (hit >= 0) { remember(); dragging = hit; event.currentTarget.setPointerCapture(event.pointerId); return; }
+// A click adds a point (also on top of another: the grasp under the pre-grasp); pressing on a
+// point and moving drags it.
+let pressed = null;
+async function addWaypoint(p) {
   try {
     const world = await api("api/sim/pick", {body: p});
     remember();
@@ -118,15 +118,29 @@ $("scene-canvas").addEventListener("pointerdown", async (event) => {
     waypoints.push({u: p.u, v: p.v, z: Math.round((world.z + 0.10) * 1000) / 1000, g: last ? last.g : 0});
     changed();
   } catch (e) { say("record-msg", e.message, "error"); }
+}
+$("scene-canvas").addEventListener("pointerdown", (event) => {
+  const p = imagePoint(event.currentTarget, event);
+  pressed = {p, hit: nearest(p)};
+  event.currentTarget.setPointerCapture(event.pointerId);
 });
 $("scene-canvas").addEventListener("pointermove", (event) => {
-  if (dragging < 0) return;
-  const p = imagePoint(event.currentTarget, event);
-  waypoints[dragging].u = Math.min(Math.max(p.u, 0), event.currentTarget.width - 1);
-  waypoints[dragging].v = Math.min(Math.max(p.v, 0), event.currentTarget.height - 1);
+  if (!pressed || pressed.hit < 0) return;
+  const canvas = event.currentTarget, p = imagePoint(canvas, event);
+  if (dragging < 0) {
+    if (Math.hypot(p.u - pressed.p.u, p.v - pressed.p.v) < 4 * displayScale(canvas)) return;
+    remember(); dragging = pressed.hit;
+  }
+  waypoints[dragging].u = Math.min(Math.max(p.u, 0), canvas.width - 1);
+  waypoints[dragging].v = Math.min(Math.max(p.v, 0), canvas.height - 1);
   drawScene();
 });
-$("scene-canvas").addEventListener("pointerup", () => { if (dragging >= 0) { dragging = -1; changed(); } });
+$("scene-canvas").addEventListener("pointerup", () => {
+  const was = pressed;
+  pressed = null;
+  if (dragging >= 0) { dragging = -1; changed(); return; }
+  if (was) addWaypoint(was.p);
+});
 $("btn-undo").addEventListener("click", () => { if (history.length) { waypoints = JSON.parse(history.pop()); changed(); } });
 $("btn-clear").addEventListener("click", () => { remember(); waypoints = []; changed(); });
 $("btn-shuffle").addEventListener("click", shuffle);
@@ -286,6 +300,7 @@ function render() {
   $("folder").textContent = "folder: " + state.folder;
   const sim = state.sim;
   $("record-nosim").hidden = !!sim; $("record-sim").hidden = !sim; $("test-sim").hidden = !sim;
+  for (const el of document.querySelectorAll(".sim-only")) el.hidden = !sim;
   if (sim && sim.version !== sceneVersion) {
     sceneVersion = sim.version;
     $("scene-img").src = url("api/sim/image?v=" + sim.version);
