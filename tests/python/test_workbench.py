@@ -250,7 +250,7 @@ def test_record_train_test_export_in_the_simulator(sim):
     assert job["state"] == "done", job
     test = c.get("/api/state", headers=H).json()["test"]
     assert test["success"], test["words"]
-    assert test["pictures"] == ["after", "before"] and test["has_path"]
+    assert test["pictures"] == ["before", "after"] and test["has_path"]
     assert c.get("/api/test/before.png", headers=H).content[:4] == b"\x89PNG"
     model = c.get("/api/export/task.model", headers=H)
     assert model.content == (sim.folder / "task.model").read_bytes()

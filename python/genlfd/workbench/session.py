@@ -432,7 +432,7 @@ class Workbench:
         if t is None:
             return None
         return {k: v for k, v in t.items() if k not in ("path", "pictures")} | {
-            "pictures": sorted(t["pictures"]), "has_path": t["path"] is not None}
+            "pictures": [k for k in ("before", "after") if k in t["pictures"]], "has_path": t["path"] is not None}
 
     # --- export ---------------------------------------------------------------------------------
     def model_bytes(self) -> bytes:

@@ -247,8 +247,9 @@ function renderTraining() {
   const box = $("train-pictures"); box.innerHTML = "";
   for (const index of t.pictures) {
     const f = document.createElement("figure");
-    f.innerHTML = `<img alt="demonstration ${index} reproduced"><figcaption>demonstration ${index}</figcaption>`;
-    f.querySelector("img").src = url(`api/training/${index}.png?job=${state.job.id}`);
+    f.innerHTML = `<a target="_blank"><img alt="demonstration ${index} reproduced"></a><figcaption>demonstration ${index}</figcaption>`;
+    const src = url(`api/training/${index}.png?job=${state.job.id}`);
+    f.querySelector("img").src = src; f.querySelector("a").href = src;
     box.appendChild(f);
   }
 }
@@ -282,8 +283,9 @@ function renderTest() {
   const captions = {before: "frames found and the planned path", after: "after the robot moved"};
   for (const which of t.pictures) {
     const f = document.createElement("figure");
-    f.innerHTML = `<img alt="${captions[which]}"><figcaption>${captions[which]}</figcaption>`;
-    f.querySelector("img").src = url(`api/test/${which}.png?v=${Date.now()}`);
+    f.innerHTML = `<a target="_blank"><img alt="${captions[which]}"></a><figcaption>${captions[which]}</figcaption>`;
+    const src = url(`api/test/${which}.png?v=${Date.now()}`);
+    f.querySelector("img").src = src; f.querySelector("a").href = src;
     box.appendChild(f);
   }
 }
