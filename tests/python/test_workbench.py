@@ -24,7 +24,7 @@ from genlfd.demos import load_demonstrations  # noqa: E402
 from genlfd.workbench.app import create_app  # noqa: E402
 from genlfd.workbench.session import Workbench  # noqa: E402
 
-from workbench_helpers import ROOT, TEST_IMAGE_SIZE, THESIS, THESIS_CAMERA, teacher_waypoints, thesis_strokes  # noqa: E402
+from workbench_helpers import TEST_IMAGE_SIZE, THESIS, THESIS_CAMERA, teacher_waypoints, thesis_strokes  # noqa: E402
 
 TOKEN = "test-token-0123456789"
 H = {"X-Workbench-Token": TOKEN}
@@ -47,6 +47,15 @@ def photos(tmp_path):
     bench = Workbench(tmp_path / "photos")
     yield bench
     bench.close()
+
+
+def _env() -> dict:
+    """The environment of a ``python -m genlfd`` child: the genlfd this test imported (the sources
+    or the installed package)."""
+    import genlfd
+
+    return {**os.environ, "PYTHONPATH": os.pathsep.join([str(Path(genlfd.__file__).parents[1]),
+                                                         os.environ.get("PYTHONPATH", "")])}
 
 
 def upload(c, path: Path, name=None):
@@ -283,7 +292,7 @@ def test_killing_the_server_loses_no_saved_demonstration(tmp_path):
     import httpx
 
     folder = tmp_path / "demos"
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "python")}
+    env = _env()
     strokes = thesis_strokes()
     for kill_after in (0.0, 0.35, 0.8):
         proc = subprocess.Popen([sys.executable, "-m", "genlfd", "workbench", str(folder), "--port", "0"],
@@ -323,7 +332,7 @@ def _quietly(fn, *args, **kwargs):
 
 
 def test_the_cli_refuses_bad_input_in_one_line(tmp_path):
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "python")}
+    env = _env()
     run = subprocess.run([sys.executable, "-m", "genlfd", "workbench", str(tmp_path), "--task", "nope", "--port", "0"],
                          capture_output=True, text=True, env=env, timeout=60)
     assert run.returncode == 2 and "unknown task 'nope'" in run.stderr and len(run.stderr.strip().splitlines()) == 1
