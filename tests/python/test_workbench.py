@@ -287,6 +287,39 @@ def test_a_photo_test_without_the_object_says_what_is_missing(sim, tmp_path):
     assert not r.json()["success"] and r.json()["words"].startswith("Not found")
 
 
+def test_the_arm_is_shown_at_a_point_and_goes_back_home(sim):
+    c = client(sim)
+    wps = teacher_waypoints(sim)
+    home = sim.scene.tcp_position()
+    r = c.post("/api/sim/arm", json={"waypoints": wps, "point": 1}, headers=H)
+    assert r.status_code == 200 and r.headers["content-type"] == "image/jpeg"
+    shown = cv2.imdecode(np.frombuffer(r.content, np.uint8), cv2.IMREAD_COLOR)
+    assert shown.shape == (TEST_IMAGE_SIZE[1], TEST_IMAGE_SIZE[0], 3)
+    assert np.abs(shown.astype(int) - sim.observation.bgr.astype(int)).mean() > 1  # the arm moved into view
+    assert np.allclose(sim.scene.tcp_position(), home, atol=1e-6)
+    far = [dict(wps[0], z=0.9)]
+    r = c.post("/api/sim/arm", json={"waypoints": far, "point": 0}, headers=H)
+    assert r.status_code == 400 and "cannot get to point 1" in r.json()["error"]
+    assert c.post("/api/sim/arm", json={"waypoints": wps, "point": 7}, headers=H).status_code == 400
+
+
+def test_a_training_refusal_is_shown_with_its_message(photos):
+    c = client(photos)
+    assert c.post("/api/train", headers=H).status_code == 200
+    job = photos.jobs.wait(60)
+    assert job["state"] == "failed" and "save at least 2 demonstrations" in job["message"]
+    image, stroke = thesis_strokes()[0]
+    pid = upload(c, image).json()["id"]
+    c.post(f"/api/photos/{pid}/save", json={"points": stroke, "camera": THESIS_CAMERA}, headers=H)
+    pid = upload(c, image).json()["id"]
+    c.post(f"/api/photos/{pid}/save", json={"points": stroke, "camera": THESIS_CAMERA}, headers=H)
+    c.post("/api/train", headers=H)
+    job = c.get("/api/job", headers=H).json()
+    job = photos.jobs.wait(120)
+    assert job["state"] == "failed" and job["message"].startswith("InvalidInput: ")  # the pipeline's own words
+    assert c.get("/api/state", headers=H).json()["trained"] is False
+
+
 # --- a server killed at any moment ------------------------------------------------------------------
 def test_killing_the_server_loses_no_saved_demonstration(tmp_path):
     import httpx

@@ -199,6 +199,11 @@ def test_record_train_and_test_in_the_simulator(browser, tmp_path):
             time.sleep(0.4)  # the preview follows the last change
             if k == 0:
                 shots("record-waypoints-and-preview", "record-sim")
+                rows(d)[1].find_element(By.CSS_SELECTOR, ".wp-arm").click()
+                wait(d, lambda d: visible(d, "arm-note") and loaded(d, "#scene-img") == 1, what="the arm render")
+                shots("record-arm-at-the-grasp", "record-sim")
+                d.find_element(By.ID, "btn-camera").click()
+                wait(d, lambda d: not visible(d, "arm-note") and loaded(d, "#scene-img") == 1, what="the camera")
             d.find_element(By.ID, "btn-save").click()
             wait(d, lambda d: f"Saved demonstration {k + 1}" in text(d, "record-msg"), what=f"save {k + 1}")
             version = bench.scene_version

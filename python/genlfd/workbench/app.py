@@ -145,6 +145,10 @@ def create_app(bench: Workbench, token: str, max_upload_mb: float = security.DEF
         body = await _json_body(request)
         return await _call(bench.preview, body.get("waypoints"))
 
+    async def arm(request):
+        body = await _json_body(request)
+        return picture(await _call(bench.arm_view, body.get("waypoints"), body.get("point")), "image/jpeg")
+
     async def save_sim(request):
         body = await _json_body(request)
         return await _call(bench.save_sim, body.get("waypoints"))
@@ -216,6 +220,7 @@ def create_app(bench: Workbench, token: str, max_upload_mb: float = security.DEF
         Route("/api/sim/pick", g(pick), methods=["POST"]),
         Route("/api/sim/preview", g(preview), methods=["POST"]),
         Route("/api/sim/save", g(save_sim), methods=["POST"]),
+        Route("/api/sim/arm", g(arm), methods=["POST"]),
         Route("/api/photos", g(upload_photo), methods=["POST"]),
         Route("/api/photos/{pid}", g(photo_image)),
         Route("/api/photos/{pid}/save", g(save_photo), methods=["POST"]),

@@ -194,6 +194,42 @@ class Workbench:
         uv = self.scene.camera.world_to_pixel(path[:, 1:4])
         return {"pixels": np.round(uv, 1).tolist(), "gripper": path[:, 4].tolist(), "samples": len(path)}
 
+    def arm_view(self, waypoints, k) -> bytes:
+        """The camera image with the arm posed at waypoint ``k`` (0-based) and its gripper state,
+        reached through the waypoints before it (IK, gripper pointing down at the home yaw, as the
+        executor moves); the arm goes back home afterwards and nothing in the scene moves."""
+        from genlfd.sim import assets
+        from genlfd.sim.executor import Executor
+        from genlfd.sim.scene import HOME_YAW
+
+        self._need_sim()
+        if isinstance(k, bool) or not isinstance(k, int) or not isinstance(waypoints, list) \
+                or not 0 <= k < len(waypoints):
+            raise InvalidInput(f"point {k!r} is not one of the {len(waypoints) if isinstance(waypoints, list) else 0} "
+                               "points")
+        pts = []
+        for i, w in enumerate(waypoints[: k + 1]):
+            if not isinstance(w, Mapping):
+                raise InvalidInput(f"waypoint {i + 1} must be an object with u, v, z, g")
+            p = self.surface_point(w.get("u"), w.get("v"))
+            pts.append((p[0], p[1], paths._number(w.get("z"), f"waypoint {i + 1} height")))
+        closed = paths._number(waypoints[k].get("g", 0), "gripper") >= 0.5
+        with self._sim_lock:
+            scene, c = self.scene, self.scene.client
+            try:
+                q = Executor(scene).check_reach(np.array(pts, float), HOME_YAW)[-1]
+            except InvalidInput as error:
+                raise InvalidInput(f"the arm cannot get to point {k + 1}: {error}") from None
+            try:
+                for j, v in zip(scene.movable_joints, q):
+                    c.resetJointState(scene.robot, j, v)
+                for j in scene.finger_joints:
+                    c.resetJointState(scene.robot, j, 0.0 if closed else assets.FINGER_TRAVEL)
+                image = scene.observe().bgr
+            finally:
+                scene.reset_robot()
+        return overlays.encode(image, ".jpg")
+
     def save_sim(self, waypoints) -> dict:
         """Write the current scene and the clicked path as the next demonstration."""
         self._need_sim()

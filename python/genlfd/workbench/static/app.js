@@ -82,12 +82,14 @@ function renderWaypoints() {
     const tr = document.createElement("tr");
     tr.innerHTML = `<td>${i + 1}</td><td><input class="wp-height" type="number" step="0.5" min="-5" max="100"></td>
       <td><select class="wp-grip"><option value="0">open</option><option value="1">closed</option></select></td>
+      <td><button class="wp-arm" title="show the arm at this point">show</button></td>
       <td><button class="wp-del" title="remove this point">&times;</button></td>`;
     const h = tr.querySelector(".wp-height"); h.value = (w.z * 100).toFixed(1);
     h.addEventListener("change", () => { remember(); w.z = parseFloat(h.value) / 100; updatePreview(); });
     const g = tr.querySelector(".wp-grip"); g.value = w.g >= 0.5 ? "1" : "0";
     g.addEventListener("change", () => { remember(); w.g = parseFloat(g.value); updatePreview(); });
     tr.querySelector(".wp-del").addEventListener("click", () => { remember(); waypoints.splice(i, 1); changed(); });
+    tr.querySelector(".wp-arm").addEventListener("click", () => showArm(i));
     body.appendChild(tr);
   });
 }
@@ -99,6 +101,26 @@ async function updatePreview() {
   drawScene();
 }
 function changed() { renderWaypoints(); updatePreview(); }
+
+// The arm render: the same camera with the arm posed at one point (the server solves its IK).
+let armUrl = null;
+async function showArm(i) {
+  try {
+    const response = await fetch("api/sim/arm", {method: "POST", headers: {"X-Workbench-Token": TOKEN, "Content-Type": "application/json"},
+                                                 body: JSON.stringify({waypoints, point: i})});
+    if (!response.ok) throw new Error((await response.json()).error);
+    if (armUrl) URL.revokeObjectURL(armUrl);
+    armUrl = URL.createObjectURL(await response.blob());
+    $("scene-img").src = armUrl;
+    $("arm-point").textContent = String(i + 1); $("arm-note").hidden = false;
+    say("record-msg", "");
+  } catch (e) { say("record-msg", e.message, "error"); }
+}
+function showCamera() {
+  $("arm-note").hidden = true;
+  if (state && state.sim) $("scene-img").src = url("api/sim/image?v=" + state.sim.version);
+}
+$("btn-camera").addEventListener("click", showCamera);
 
 function nearest(p) {
   const s = displayScale($("scene-canvas"));
@@ -305,6 +327,7 @@ function render() {
   for (const el of document.querySelectorAll(".sim-only")) el.hidden = !sim;
   if (sim && sim.version !== sceneVersion) {
     sceneVersion = sim.version;
+    $("arm-note").hidden = true;
     $("scene-img").src = url("api/sim/image?v=" + sim.version);
     $("test-scene-img").src = url("api/sim/image?v=" + sim.version);
   }
