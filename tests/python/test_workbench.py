@@ -261,6 +261,9 @@ def test_record_train_test_export_in_the_simulator(sim):
     assert test["success"], test["words"]
     assert test["pictures"] == ["before", "after"] and test["has_path"]
     assert c.get("/api/test/before.png", headers=H).content[:4] == b"\x89PNG"
+    assert test["film"] == 8  # the arm filmed while it executed (240 samples, one picture every 30)
+    assert c.get(f"/api/test/film/{test['film'] - 1}.jpg", headers=H).content[:2] == b"\xff\xd8"
+    assert c.get(f"/api/test/film/{test['film']}.jpg", headers=H).status_code == 400
     model = c.get("/api/export/task.model", headers=H)
     assert model.content == (sim.folder / "task.model").read_bytes()
     assert 'filename="task.model"' in model.headers["content-disposition"]
@@ -285,6 +288,9 @@ def test_a_photo_test_without_the_object_says_what_is_missing(sim, tmp_path):
     r = c.post(f"/api/test/photo/{pid}", headers=H)
     assert r.status_code == 200
     assert not r.json()["success"] and r.json()["words"].startswith("Not found")
+    group = next(f for f in sim.model.frames if f.kind == "group")
+    marked = sim._expected(sim.model, f"object not found: group {group.group} (lead frame 3) ... [model frames: all]")
+    assert [name for name, _ in marked] == [group.name]  # the place training saw it is marked
 
 
 def test_the_arm_is_shown_at_a_point_and_goes_back_home(sim):

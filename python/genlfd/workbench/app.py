@@ -196,6 +196,13 @@ def create_app(bench: Workbench, token: str, max_upload_mb: float = security.DEF
             raise GenlfdError("no test picture yet; test a scene first")
         return picture(t["pictures"][which])
 
+    async def film(request):
+        t, k = bench.test, int(request.path_params["k"])
+        frames = (t or {}).get("film", [])
+        if not 0 <= k < len(frames):
+            raise GenlfdError(f"no picture {k} of the arm's motion; run the robot on a scene first")
+        return picture(frames[k], "image/jpeg")
+
     async def export(request):
         name = request.path_params["name"]
         if name == "task.model":
@@ -230,6 +237,7 @@ def create_app(bench: Workbench, token: str, max_upload_mb: float = security.DEF
         Route("/api/test/sim", g(test_sim), methods=["POST"]),
         Route("/api/test/photo/{pid}", g(test_photo), methods=["POST"]),
         Route("/api/test/{which}.png", g(test_picture)),
+        Route("/api/test/film/{k:int}.jpg", g(film)),
         Route("/api/export/{name}", g(export)),
     ]
     app = Starlette(routes=routes)

@@ -31,6 +31,40 @@ PHOTO_NOTE = ("2-D paths drawn on photos: x, y on the work plane; z is the work 
               "(a photo shows neither the height nor the gripper)")
 
 
+#: Simulation steps (1/240 s) between two pictures of the arm while it executes a test: 30 path
+#: samples of the executor's 12 steps each, 8 pictures over a 240-sample motion.
+FILM_EVERY_STEPS = 360
+
+
+class _Filmed:
+    """The scene as the executor sees it: its client takes a camera picture every ``every``
+    simulation steps, so the page can show the arm executing (IK and contact queries, which do not
+    step, are not filmed)."""
+
+    def __init__(self, scene, every: int):
+        self._scene = scene
+        self.frames: list[bytes] = []
+        self.client = _SteppingCamera(scene, every, self.frames)
+
+    def __getattr__(self, name):
+        return getattr(self._scene, name)
+
+
+class _SteppingCamera:
+    def __init__(self, scene, every: int, frames: list):
+        self._scene, self._every, self._frames, self._steps = scene, every, frames, 0
+
+    def __getattr__(self, name):
+        return getattr(self._scene.client, name)
+
+    def stepSimulation(self, *args, **kwargs):  # noqa: N802 (pybullet's name)
+        out = self._scene.client.stepSimulation(*args, **kwargs)
+        self._steps += 1
+        if self._steps % self._every == 0:
+            self._frames.append(overlays.encode(self._scene.observe().bgr, ".jpg"))
+        return out
+
+
 class Workbench:
     """State of one workbench server.
 
@@ -233,6 +267,9 @@ class Workbench:
     def save_sim(self, waypoints) -> dict:
         """Write the current scene and the clicked path as the next demonstration."""
         self._need_sim()
+        job = self.jobs.snapshot()
+        if job["state"] == "running" and job["kind"] == "test":
+            raise Busy("a test is running in the workcell, and the objects move after it; wait, shuffle and click again")
         path = self._waypoints(waypoints)
         with self._sim_lock:
             obs, poses = self.observation, self.poses
@@ -386,15 +423,17 @@ class Workbench:
             from genlfd.sim.executor import Executor
             from genlfd.sim.policy import CameraPolicy
 
-            report("test: finding the frames and planning the path")
+            report("test: finding the frames, planning the path and running the arm")
             policy = CameraPolicy(model)
             with self._sim_lock:
                 before = self.observation
-                report("test: the arm is executing the path")
-                out = run_trial(self.scene, self.task, policy.plan, Executor(self.scene), self.poses,
+                filmed = _Filmed(self.scene, FILM_EVERY_STEPS)
+                out = run_trial(self.scene, self.task, policy.plan, Executor(filmed), self.poses,
                                 keep_image=True, task_model=model)
                 after = self.scene.observe()
-            return self._sim_test_result(model, out, before, after)
+            result = self._sim_test_result(model, out, before, after)
+            result["film"] = filmed.frames
+            return result
 
         def done(result):
             with self._state_lock:
@@ -404,11 +443,14 @@ class Workbench:
         return self.jobs.start("test", work, done)
 
     def _expected(self, model, message: str) -> list:
-        """Where training saw the frames named in a FrameNotFound message, on average."""
+        """Where training saw the groups a FrameNotFound message names ("group 3 ..."), on average."""
+        import re
+
         groups = getattr(model.image, "groups", None)
+        named = {int(g) for g in re.findall(r"\bgroup (\d+)", message)}
         out = []
         for spec in model.frames:
-            if spec.kind == "group" and groups is not None and spec.name in message:
+            if spec.kind == "group" and groups is not None and spec.group in named:
                 lead = groups.lead_poses([spec.group]).mean(axis=0)[0]
                 out.append((spec.name, np.array([lead[0], lead[1], 0.0])))
         return out
@@ -467,7 +509,7 @@ class Workbench:
         t = self.test
         if t is None:
             return None
-        return {k: v for k, v in t.items() if k not in ("path", "pictures")} | {
+        return {k: v for k, v in t.items() if k not in ("path", "pictures", "film")} | {"film": len(t.get("film", [])),
             "pictures": [k for k in ("before", "after") if k in t["pictures"]], "has_path": t["path"] is not None}
 
     # --- export ---------------------------------------------------------------------------------

@@ -169,7 +169,7 @@ $("btn-shuffle").addEventListener("click", shuffle);
 $("btn-test-shuffle").addEventListener("click", shuffle);
 
 async function shuffle() {
-  try { state = await api("api/sim/shuffle", {method: "POST"}); waypoints = []; history = []; changed(); render(); }
+  try { waypoints = []; history = []; changed(); state = await api("api/sim/shuffle", {method: "POST"}); render(); }
   catch (e) { say("record-msg", e.message, "error"); say("test-msg", e.message, "error"); }
 }
 
@@ -267,6 +267,7 @@ function renderTraining() {
     loo.appendChild(tr);
   }
   const box = $("train-pictures"); box.innerHTML = "";
+  if (!t.pictures.length) box.textContent = "The task model was loaded from the folder; train again to see the demonstrations reproduced.";
   for (const index of t.pictures) {
     const f = document.createElement("figure");
     f.innerHTML = `<a target="_blank"><img alt="demonstration ${index} reproduced"></a><figcaption>demonstration ${index}</figcaption>`;
@@ -293,6 +294,7 @@ $("test-photo-file").addEventListener("change", async (event) => {
 });
 
 let testShown = "";
+let filmTimer = null;
 function renderTest() {
   const t = state.test, words = $("test-words");
   if (!t) { words.textContent = ""; return; }
@@ -302,14 +304,26 @@ function renderTest() {
   if (key === testShown) return;
   testShown = key;
   const box = $("test-pictures"); box.innerHTML = "";
+  if (filmTimer) { clearInterval(filmTimer); filmTimer = null; }
   const captions = {before: "frames found and the planned path", after: "after the robot moved"};
-  for (const which of t.pictures) {
+  const figure = (which) => {
     const f = document.createElement("figure");
     f.innerHTML = `<a target="_blank"><img alt="${captions[which]}"></a><figcaption>${captions[which]}</figcaption>`;
     const src = url(`api/test/${which}.png?v=${Date.now()}`);
     f.querySelector("img").src = src; f.querySelector("a").href = src;
     box.appendChild(f);
+  };
+  if (t.pictures.includes("before")) figure("before");
+  if (t.film > 0) {  // the arm executing the path, played in a loop
+    const f = document.createElement("figure"), frames = [];
+    f.innerHTML = `<img id="test-film" alt="the arm executing the path"><figcaption>the arm executing the path</figcaption>`;
+    for (let k = 0; k < t.film; k++) { const img = new Image(); img.src = url(`api/test/film/${k}.jpg?v=${Date.now()}`); frames.push(img); }
+    let k = 0;
+    const show = () => { f.querySelector("img").src = frames[k].src; k = (k + 1) % frames.length; };
+    show(); filmTimer = setInterval(show, 400);
+    box.appendChild(f);
   }
+  if (t.pictures.includes("after")) figure("after");
 }
 
 // --- the page's state ------------------------------------------------------------------------
@@ -326,6 +340,10 @@ function render() {
   $("record-nosim").hidden = !!sim; $("record-sim").hidden = !sim; $("test-sim").hidden = !sim;
   for (const el of document.querySelectorAll(".sim-only")) el.hidden = !sim;
   if (sim && sim.version !== sceneVersion) {
+    if (sceneVersion >= 0 && waypoints.length) {  // clicked on a scene that is gone
+      waypoints = []; history = []; renderWaypoints(); preview = null;
+      say("record-msg", "The objects were moved (shuffled, or after a test): click the path again on the new scene.");
+    }
     sceneVersion = sim.version;
     $("arm-note").hidden = true;
     $("scene-img").src = url("api/sim/image?v=" + sim.version);
