@@ -22,6 +22,7 @@ from starlette.testclient import TestClient  # noqa: E402
 
 from genlfd.demos import load_demonstrations  # noqa: E402
 from genlfd.workbench.app import create_app  # noqa: E402
+from genlfd.workbench.results import expected_places  # noqa: E402
 from genlfd.workbench.session import Workbench  # noqa: E402
 
 from workbench_helpers import TEST_IMAGE_SIZE, THESIS, THESIS_CAMERA, teacher_waypoints, thesis_strokes  # noqa: E402
@@ -232,12 +233,12 @@ def test_record_train_test_export_in_the_simulator(sim):
     for k in range(5):
         wps = teacher_waypoints(sim)
         p = c.post("/api/sim/pick", json={"u": wps[0]["u"], "v": wps[0]["v"]}, headers=H).json()
-        assert abs(p["x"] - sim.poses["cube"].x) < 0.01 and abs(p["z"] - 0.05) < 0.01  # the cube's top
+        assert abs(p["x"] - sim.workcell.poses["cube"].x) < 0.01 and abs(p["z"] - 0.05) < 0.01  # the cube's top
         pre = c.post("/api/sim/preview", json={"waypoints": wps}, headers=H).json()
         assert pre["samples"] == 200 and len(pre["pixels"]) == 200 and max(pre["gripper"]) == 1
         r = c.post("/api/sim/save", json={"waypoints": wps}, headers=H)
         assert r.status_code == 200 and r.json()["index"] == k + 1, r.text
-        version = sim.scene_version
+        version = sim.workcell.version
         state = c.post("/api/sim/shuffle", headers=H).json()
         assert state["sim"]["version"] == version + 1
     assert c.get("/api/sim/image", headers=H).content[:2] == b"\xff\xd8"
@@ -289,20 +290,20 @@ def test_a_photo_test_without_the_object_says_what_is_missing(sim, tmp_path):
     assert r.status_code == 200
     assert not r.json()["success"] and r.json()["words"].startswith("Not found")
     group = next(f for f in sim.model.frames if f.kind == "group")
-    marked = sim._expected(sim.model, f"object not found: group {group.group} (lead frame 3) ... [model frames: all]")
+    marked = expected_places(sim.model, f"object not found: group {group.group} (lead frame 3) ... [model frames: all]")
     assert [name for name, _ in marked] == [group.name]  # the place training saw it is marked
 
 
 def test_the_arm_is_shown_at_a_point_and_goes_back_home(sim):
     c = client(sim)
     wps = teacher_waypoints(sim)
-    home = sim.scene.tcp_position()
+    home = sim.workcell.scene.tcp_position()
     r = c.post("/api/sim/arm", json={"waypoints": wps, "point": 1}, headers=H)
     assert r.status_code == 200 and r.headers["content-type"] == "image/jpeg"
     shown = cv2.imdecode(np.frombuffer(r.content, np.uint8), cv2.IMREAD_COLOR)
     assert shown.shape == (TEST_IMAGE_SIZE[1], TEST_IMAGE_SIZE[0], 3)
-    assert np.abs(shown.astype(int) - sim.observation.bgr.astype(int)).mean() > 1  # the arm moved into view
-    assert np.allclose(sim.scene.tcp_position(), home, atol=1e-6)
+    assert np.abs(shown.astype(int) - sim.workcell.observation.bgr.astype(int)).mean() > 1  # the arm moved into view
+    assert np.allclose(sim.workcell.scene.tcp_position(), home, atol=1e-6)
     far = [dict(wps[0], z=0.9)]
     r = c.post("/api/sim/arm", json={"waypoints": far, "point": 0}, headers=H)
     assert r.status_code == 400 and "cannot get to point 1" in r.json()["error"]

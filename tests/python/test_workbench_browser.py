@@ -206,9 +206,9 @@ def test_record_train_and_test_in_the_simulator(browser, tmp_path):
                 wait(d, lambda d: not visible(d, "arm-note") and loaded(d, "#scene-img") == 1, what="the camera")
             d.find_element(By.ID, "btn-save").click()
             wait(d, lambda d: f"Saved demonstration {k + 1}" in text(d, "record-msg"), what=f"save {k + 1}")
-            version = bench.scene_version
+            version = bench.workcell.version
             d.find_element(By.ID, "btn-shuffle").click()
-            wait(d, lambda d: bench.scene_version > version and f"v={bench.scene_version}"
+            wait(d, lambda d: bench.workcell.version > version and f"v={bench.workcell.version}"
                  in d.find_element(By.ID, "scene-img").get_attribute("src") and loaded(d, "#scene-img") == 1,
                  what="the shuffled scene")
         wait(d, lambda d: loaded(d, "#demo-list img") == 5, what="the saved demonstrations")

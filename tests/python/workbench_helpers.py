@@ -20,7 +20,7 @@ def teacher_waypoints(bench) -> list[dict]:
     from genlfd.sim.tasks import DROP_CLEARANCE, GRASP_HEIGHT, MIDWAY_HEIGHT, PRE_GRASP_CLEARANCE
     from genlfd.sim.workcell import BOX_FLOOR, BOX_HEIGHT, CUBE_SIZE
 
-    cam, poses = bench.scene.camera, bench.poses
+    cam, poses = bench.workcell.scene.camera, bench.workcell.poses
     cube, box = poses["cube"], poses["box"]
     cube_px = cam.world_to_pixel(np.array([cube.x, cube.y, CUBE_SIZE]))
     box_px = cam.world_to_pixel(np.array([box.x, box.y, BOX_FLOOR]))

@@ -105,7 +105,8 @@ def create_app(bench: Workbench, token: str, max_upload_mb: float = security.DEF
         return endpoint
 
     def state() -> dict:
-        return {"folder": str(bench.folder), "sim": bench.sim_info(), "listing": bench.listing(),
+        return {"folder": str(bench.folder), "sim": None if bench.workcell is None else bench.workcell.info(),
+                "listing": bench.listing(),
                 "job": bench.jobs.snapshot(), "trained": bench.model is not None,
                 "training": bench.training_result(), "test": bench.public_test(), "max_upload_mb": max_upload_mb}
 
@@ -134,20 +135,20 @@ def create_app(bench: Workbench, token: str, max_upload_mb: float = security.DEF
         return await _call(state)
 
     async def scene_image(request):
-        return picture(await _call(bench.scene_image), "image/jpeg")
+        return picture(bench.sim().image(), "image/jpeg")
 
     async def pick(request):
         body = await _json_body(request)
-        p = await _call(bench.surface_point, body.get("u"), body.get("v"))
+        p = await _call(bench.sim().surface_point, body.get("u"), body.get("v"))
         return {"x": float(p[0]), "y": float(p[1]), "z": float(p[2])}
 
     async def preview(request):
         body = await _json_body(request)
-        return await _call(bench.preview, body.get("waypoints"))
+        return await _call(bench.sim().preview, body.get("waypoints"))
 
     async def arm(request):
         body = await _json_body(request)
-        return picture(await _call(bench.arm_view, body.get("waypoints"), body.get("point")), "image/jpeg")
+        return picture(await _call(bench.sim().arm_view, body.get("waypoints"), body.get("point")), "image/jpeg")
 
     async def save_sim(request):
         body = await _json_body(request)
@@ -157,10 +158,10 @@ def create_app(bench: Workbench, token: str, max_upload_mb: float = security.DEF
         data = await security.read_limited(request.stream(), limit, request.headers.get("content-length"))
         name = request.headers.get("x-filename", "upload")[:200]
         image = await _call(security.decode_image, data, name)
-        return await _call(bench.add_photo, image)
+        return bench.photos.add(image)
 
     async def photo_image(request):
-        image = await _call(bench.photo, request.path_params["pid"])
+        image = bench.photos.get(request.path_params["pid"])
         from genlfd.workbench.overlays import encode
 
         return picture(await _call(encode, image, ".jpg"), "image/jpeg")

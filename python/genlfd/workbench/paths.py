@@ -22,7 +22,7 @@ MAX_WAYPOINTS = 50
 MAX_STROKE_POINTS = 5000
 
 
-def _number(value: Any, what: str) -> float:
+def number(value: Any, what: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
         raise InvalidInput(f"{what} must be a finite number, got {value!r}")
     return float(value)
@@ -41,7 +41,7 @@ def waypoint_path(points: Sequence[Sequence[float]], grippers: Sequence[float]) 
         raise InvalidInput(f"a path takes at most {MAX_WAYPOINTS} waypoints, got {len(pts)}")
     if not np.all(np.isfinite(pts)):
         raise InvalidInput("a waypoint is not a finite point")
-    g = [1.0 if _number(v, "gripper") >= 0.5 else 0.0 for v in grippers]
+    g = [1.0 if number(v, "gripper") >= 0.5 else 0.0 for v in grippers]
     if len(g) != len(pts):
         raise InvalidInput(f"{len(pts)} waypoints but {len(g)} gripper states")
     wps = []
