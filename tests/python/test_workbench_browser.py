@@ -28,7 +28,7 @@ from selenium.webdriver.support.ui import Select, WebDriverWait  # noqa: E402
 from genlfd.demos import load_demonstrations  # noqa: E402
 from genlfd.workbench.session import Workbench  # noqa: E402
 
-from workbench_helpers import ROOT, TEST_IMAGE_SIZE, THESIS, THESIS_CAMERA, teacher_waypoints, thesis_strokes  # noqa: E402
+from workbench_helpers import ROOT, THESIS, THESIS_CAMERA, teacher_waypoints, thesis_strokes  # noqa: E402
 
 CHROMIUM, CHROMEDRIVER = Path("/usr/bin/chromium"), Path("/usr/bin/chromedriver")
 pytestmark = pytest.mark.skipif(not (CHROMIUM.exists() and CHROMEDRIVER.exists()),
@@ -169,7 +169,8 @@ def check_narrow(driver, shots, step: str) -> None:
 
 
 def test_record_train_and_test_in_the_simulator(browser, tmp_path):
-    served = Served(Workbench(tmp_path / "demos", task="pick-and-place", image_size=TEST_IMAGE_SIZE, seed=5))
+    # The default camera (960x720), shown scaled down: clicks map through the display scale.
+    served = Served(Workbench(tmp_path / "demos", task="pick-and-place", seed=5))
     d, bench = browser, served.bench
     shots = Shots(d, "simulator")
     try:

@@ -9,8 +9,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 THESIS = ROOT.parent / "shared" / "data" / "thesis-tasks" / "cubeinbox3"
-# The browser and unit tests use a smaller workcell camera than the default 960x720: training still
-# finds the cube and the box there (measured: 3 of 3 test scenes succeed), in a third of the time.
+# The endpoint tests use a smaller workcell camera than the default 960x720: training still finds
+# the cube and the box there (measured: 3 of 3 test scenes succeed). The browser test keeps the
+# default, shown scaled down, so its clicks go through the display scale (it costs ~3 s more).
 TEST_IMAGE_SIZE = (640, 480)
 
 
