@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 pytest.importorskip("starlette")
-pytest.importorskip("httpx")
+httpx = pytest.importorskip("httpx2")
 from starlette.testclient import TestClient  # noqa: E402
 
 from genlfd.demos import load_demonstrations  # noqa: E402
@@ -329,8 +329,6 @@ def test_a_training_refusal_is_shown_with_its_message(photos):
 
 # --- a server killed at any moment ------------------------------------------------------------------
 def test_killing_the_server_loses_no_saved_demonstration(tmp_path):
-    import httpx
-
     folder = tmp_path / "demos"
     env = _env()
     strokes = thesis_strokes()
