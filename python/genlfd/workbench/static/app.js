@@ -395,3 +395,13 @@ async function poll() {
 window.addEventListener("resize", () => { drawScene(); drawPhoto(); });
 showTab("record");
 poll();
+
+// Ctrl+Z (Cmd+Z) undoes the last click on the tab shown, outside text fields.
+document.addEventListener("keydown", (event) => {
+  if (!(event.ctrlKey || event.metaKey) || event.key.toLowerCase() !== "z") return;
+  if (["INPUT", "TEXTAREA", "SELECT"].includes(document.activeElement.tagName)) return;
+  if (!$("record").hidden) $("btn-undo").click();
+  else if (!$("photos").hidden) $("photo-undo").click();
+  else return;
+  event.preventDefault();
+});
