@@ -151,6 +151,25 @@ def test_a_text_file_named_jpg_is_refused(photos, tmp_path):
     assert upload(client(photos), empty).status_code == 415
 
 
+def test_a_photo_that_would_decode_to_gigabytes_is_refused_unread(photos, tmp_path):
+    import struct
+    import zlib
+
+    bomb = tmp_path / "bomb.png"  # a valid header claiming 100000 x 100000 pixels
+    ihdr = struct.pack(">IIBBBBB", 100_000, 100_000, 8, 2, 0, 0, 0)
+    bomb.write_bytes(b"\x89PNG\r\n\x1a\n" + struct.pack(">I", 13) + b"IHDR" + ihdr
+                     + struct.pack(">I", zlib.crc32(b"IHDR" + ihdr)))
+    r = upload(client(photos), bomb)
+    assert r.status_code == 413 and "100000 x 100000 pixels" in r.json()["error"]
+    gif = tmp_path / "anim.jpg"
+    gif.write_bytes(b"GIF89a" + bytes(100))
+    r = upload(client(photos), gif)
+    assert r.status_code == 415 and "JPEG or PNG" in r.json()["error"]
+    png = tmp_path / "small.png"
+    cv2.imwrite(str(png), np.zeros((30, 40, 3), np.uint8))
+    assert upload(client(photos), png).json()["width"] == 40
+
+
 def test_bad_json_and_bad_values_get_messages(photos, sim):
     c = client(sim)
     assert c.post("/api/sim/pick", content=b"{nope", headers=H).status_code == 400

@@ -21,8 +21,12 @@ from genlfd.errors import InvalidInput
 TOKEN_HEADER = "x-workbench-token"
 TOKEN_COOKIE = "workbench_token"
 DEFAULT_MAX_UPLOAD_MB = 50
-#: Images are decoded by OpenCV; a file it cannot read is not an image, whatever its name says.
-IMAGE_TYPES = "JPEG, PNG, BMP or TIFF"
+#: Photos are JPEG or PNG (what cameras and the folder format use), told by their first bytes and
+#: decoded by OpenCV; a file that fails either is not an image, whatever its name says.
+IMAGE_TYPES = "JPEG or PNG"
+#: Largest photo in pixels, read from the file's header before decoding, so a small file that
+#: would expand to gigabytes (a decompression bomb) is refused without being decoded.
+MAX_PIXELS = 80_000_000
 
 
 class UploadRefused(InvalidInput):
@@ -80,12 +84,46 @@ async def read_limited(stream, limit_bytes: int, declared: Optional[str] = None)
     return b"".join(chunks)
 
 
+def _jpeg_size(data: bytes) -> Optional[tuple[int, int]]:
+    """(width, height) from a JPEG's start-of-frame marker, None if there is none."""
+    i = 2
+    while i + 9 < len(data):
+        if data[i] != 0xFF:
+            return None
+        marker = data[i + 1]
+        if marker in (0xD8, 0x01) or 0xD0 <= marker <= 0xD7:
+            i += 2
+            continue
+        length = int.from_bytes(data[i + 2:i + 4], "big")
+        if 0xC0 <= marker <= 0xCF and marker not in (0xC4, 0xC8, 0xCC):
+            return int.from_bytes(data[i + 7:i + 9], "big"), int.from_bytes(data[i + 5:i + 7], "big")
+        i += 2 + length
+    return None
+
+
+def image_size(data: bytes, name: str) -> tuple[int, int]:
+    """(width, height) of a JPEG or PNG from its header; refuse (415) any other file."""
+    if data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) >= 24:
+        return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+    if data[:3] == b"\xff\xd8\xff":
+        size = _jpeg_size(data)
+        if size is not None:
+            return size
+    raise UploadRefused(f"{name}: this file is not an image the workbench can read ({IMAGE_TYPES}); "
+                        "its name may say otherwise", 415)
+
+
 def decode_image(data: bytes, name: str = "upload") -> np.ndarray:
-    """Decode an uploaded photo to an 8-bit BGR image; refuse (415) what is not one."""
+    """Decode an uploaded photo to an 8-bit BGR image; refuse (415) what is not one, and (413) one
+    of more than :data:`MAX_PIXELS` pixels."""
     import cv2
 
     if not data:
         raise UploadRefused(f"{name}: the file is empty", 415)
+    w, h = image_size(data, name)
+    if w * h > MAX_PIXELS:
+        raise UploadRefused(f"{name}: the photo is {w} x {h} pixels; the workbench takes at most "
+                            f"{MAX_PIXELS / 1e6:g} megapixels", 413)
     image = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
     if image is None or image.ndim != 3 or image.shape[2] != 3:
         raise UploadRefused(f"{name}: this file is not an image the workbench can read ({IMAGE_TYPES}); "
