@@ -272,7 +272,7 @@ def test_build_a_task_from_uploaded_photos(browser, tmp_path):
         fake.write_text("not a photo\n")
         d.find_element(By.ID, "photo-files").send_keys(str(fake))
         wait(d, lambda d: "not an image" in text(d, "photo-msg"), what="the refusal")
-        assert "notes.jpg" in text(d, "photo-msg")
+        assert text(d, "photo-msg").count("notes.jpg") == 1 and not visible(d, "photo-img")
         shots("photo-refused")
         strokes = thesis_strokes()[:5]
         d.find_element(By.ID, "photo-files").send_keys("\n".join(str(p) for p, _ in strokes))

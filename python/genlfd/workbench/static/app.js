@@ -199,7 +199,8 @@ function photoCamera() {
 
 function drawPhoto() {
   const canvas = $("photo-canvas"), photo = photos[0];
-  if (!photo) { $("photo-img").removeAttribute("src"); canvas.width = 1; canvas.height = 1; $("photo-count").textContent = "no photo waiting"; return; }
+  $("photo-img").hidden = canvas.hidden = !photo;
+  if (!photo) { $("photo-img").removeAttribute("src"); $("photo-img").dataset.id = ""; $("photo-count").textContent = "no photo waiting"; return; }
   if ($("photo-img").dataset.id !== photo.id) { $("photo-img").src = url("api/photos/" + photo.id); $("photo-img").dataset.id = photo.id; }
   canvas.width = photo.width; canvas.height = photo.height;
   $("photo-count").textContent = `${photos.length} photo(s) waiting: ${photo.name}`;
@@ -217,7 +218,7 @@ $("photo-files").addEventListener("change", async (event) => {
       const r = await api("api/photos", {body: file, headers: {"X-Filename": file.name, "Content-Type": "application/octet-stream"}});
       photos.push({id: r.id, width: r.width, height: r.height, name: file.name});
       say("photo-msg", `Uploaded ${file.name} (${r.width} x ${r.height}). Draw its path.`, "ok");
-    } catch (e) { say("photo-msg", `${file.name}: ${e.message}`, "error"); }
+    } catch (e) { say("photo-msg", e.message.startsWith(file.name) ? e.message : `${file.name}: ${e.message}`, "error"); }
   }
   event.target.value = "";
   drawPhoto();
@@ -289,7 +290,7 @@ $("test-photo-file").addEventListener("change", async (event) => {
     const r = await api("api/photos", {body: file, headers: {"X-Filename": file.name, "Content-Type": "application/octet-stream"}});
     await api(`api/test/photo/${r.id}`, {method: "POST"});
     say("test-msg", ""); await refresh();
-  } catch (e) { say("test-msg", `${file.name}: ${e.message}`, "error"); }
+  } catch (e) { say("test-msg", e.message.startsWith(file.name) ? e.message : `${file.name}: ${e.message}`, "error"); }
   event.target.value = "";
 });
 
