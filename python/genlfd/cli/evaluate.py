@@ -1,6 +1,7 @@
 """``genlfd evaluate --task T --trials N --seed S [--jobs J] [--json]``: success rate in new scenes.
 
-Teaches M demonstrations (or reads them with ``--demos DIR``), trains the TP-GMM, runs it in N new
+Teaches M demonstrations (``--demos M``, as ``teach`` and ``demo`` count them; or reads a
+recorded folder with ``--from DIR``), trains the TP-GMM, runs it in N new
 random scenes and judges each from the simulator's ground truth, with the failure breakdown of
 thesis Table 3.4 and the fixed-path baseline (the mean demonstrated path replayed) on the same scenes.
 ``--task all`` does so for each task of the thesis and prints one table.
@@ -30,8 +31,10 @@ def register(subparsers) -> None:
                         help=f"task name (known: {', '.join(sorted(TASKS))}), or all: {', '.join(ALL_TASKS)}")
     parser.add_argument("--trials", type=int, default=100, help="new scenes to test in (default: %(default)s)")
     parser.add_argument("--seed", type=seed, default=0, help="seed of demonstrations, model and scenes (default: %(default)s)")
-    parser.add_argument("--demos", type=Path, default=None, help="train on this demonstration folder instead of teaching")
-    parser.add_argument("--n-demos", type=int, default=5, help="demonstrations to teach when --demos is not given")
+    parser.add_argument("--demos", type=int, default=5,
+                        help="training demonstrations to teach, as in teach and demo (default: %(default)s)")
+    parser.add_argument("--from", dest="folder", type=Path, default=None, metavar="DIR",
+                        help="train on this recorded demonstration folder (its training split) instead of teaching")
     parser.add_argument("--components", type=int, default=DEFAULT_COMPONENTS, help="TP-GMM components K (default: %(default)s)")
     parser.add_argument("--model", choices=("tpgmm", "ring"), default="tpgmm",
                         help="tpgmm: TP-GMM whose orientation-less frames are chosen leave-one-out; ring: RingTPGMM "
@@ -58,12 +61,14 @@ def main(args: argparse.Namespace) -> int:
         raise InvalidInput(f"--trials must be at least 1, got {args.trials}")
     if args.jobs is not None and args.jobs < 1:
         raise InvalidInput(f"--jobs must be at least 1, got {args.jobs}")
-    if args.demos is not None and len(names) > 1:
-        raise InvalidInput("--demos holds one task's demonstrations; give --task with it, not all")
+    if args.folder is not None and len(names) > 1:
+        raise InvalidInput("--from holds one task's demonstrations; give --task with it, not all")
+    if args.demos < 2:
+        raise InvalidInput(f"--demos must be at least 2 (a model learns from how demonstrations differ), got {args.demos}")
     jobs = args.jobs or default_jobs()
     results = {}
     for name in names:
-        result = run_evaluate(name, args.trials, args.seed, demos_folder=args.demos, n_demos=args.n_demos,
+        result = run_evaluate(name, args.trials, args.seed, demos_folder=args.folder, n_demos=args.demos,
                               n_components=args.components, show_progress=sys.stderr.isatty() or not args.json,
                               model=args.model, frames=args.frames, jobs=jobs)
         print(f"{result['task']}: {result['n_trials']} new scenes, seed {result['seed']}, {model_name(result)} "
