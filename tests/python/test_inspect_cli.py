@@ -55,3 +55,21 @@ def test_consistency_flags_swapped_paths(tmp_path):
 def test_inspect_reports_a_missing_folder(tmp_path, capsys):
     assert main(["inspect", str(tmp_path / "nowhere"), "-o", str(tmp_path / "o")]) == 2
     assert "inspect" in capsys.readouterr().err
+
+
+def test_inspect_draws_the_gripper_states_in_the_reports_colours():
+    """Blue where the gripper is open, red where it is closed, in inspect as in the report."""
+    from genlfd.cli.inspect import _draw_path
+    from genlfd.report.sim_report import CLOSED_COLOUR, OPEN_COLOUR
+
+    s = make_scenes(n_images=1, n_objects=1, seed=3)
+    cam = s.camera
+    img = np.zeros((cam.height, cam.width, 3), np.uint8)
+    centre = s.world_poses[0, 0, :2]  # an object's place: in view
+    t = np.linspace(0.01, 2.0, 40)
+    x = centre[0] + np.linspace(-0.05, 0.05, 40)
+    path = np.column_stack([t, x, np.full(40, centre[1]), np.zeros(40), (np.arange(40) >= 20).astype(float)])
+    _draw_path(img, cam, path, ["t", "x", "y", "z", "g"])
+    px = np.rint(np.asarray(cam.world_to_pixel(np.column_stack([x, np.full(40, centre[1]), np.full(40, cam.plane_z)])))).astype(int)
+    assert tuple(img[px[8, 1], px[8, 0]]) == OPEN_COLOUR
+    assert tuple(img[px[30, 1], px[30, 0]]) == CLOSED_COLOUR

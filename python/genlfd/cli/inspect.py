@@ -15,13 +15,14 @@ from pathlib import Path
 
 import numpy as np
 
+from genlfd._arguments import description
 from genlfd._atomic import atomic_write
 from genlfd.report.table import format_table
 
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser("inspect", help="draw the frames, groups, hand and paths of a demonstration folder",
-                                   description=__doc__.split("\n\n")[0])
+                                   description=description(__doc__))
     parser.add_argument("folder", type=Path, help="demonstration folder (task.json + images + paths)")
     parser.add_argument("-o", "--output", type=Path, required=True, help="folder for the PNGs (created)")
     parser.add_argument("--detector", default="sift", choices=("sift", "orb", "akaze"))
@@ -51,13 +52,15 @@ def _write_png(path: Path, image: np.ndarray) -> None:
 def _draw_path(img, camera, path, columns):
     import cv2
 
+    from genlfd.report.sim_report import CLOSED_COLOUR, OPEN_COLOUR
+
     ix, iy = columns.index("x"), columns.index("y")
     xyz = np.column_stack([path[:, ix], path[:, iy], np.full(len(path), camera.plane_z)])
     px = np.asarray(camera.world_to_pixel(xyz))
     pts = np.rint(px).astype(np.int32)
-    closed = path[:, columns.index("g")] > 0.5 if "g" in columns else np.zeros(len(path), bool)
+    closed = path[:, columns.index("g")] >= 0.5 if "g" in columns else np.zeros(len(path), bool)
     for k in range(len(pts) - 1):
-        colour = (255, 90, 0) if closed[k] else (255, 255, 0)  # blue: gripper closed, cyan: open
+        colour = CLOSED_COLOUR if closed[k] else OPEN_COLOUR  # as the report draws it: blue open, red closed
         cv2.line(img, tuple(pts[k]), tuple(pts[k + 1]), colour, 2, cv2.LINE_AA)
     for thickness, colour in ((4, (0, 0, 0)), (2, (255, 255, 255))):
         cv2.circle(img, tuple(pts[0]), 8, colour, thickness, cv2.LINE_AA)

@@ -17,8 +17,10 @@ import numpy as np
 from genlfd._atomic import atomic_write
 from genlfd.errors import InvalidInput
 
-# BGR colours (images are converted from RGB before drawing).
-_OPEN, _CLOSED = (230, 160, 40), (40, 40, 230)
+# BGR colours (images are converted from RGB before drawing). The gripper's two states are drawn
+# alike in every picture genlfd makes (report, inspect, workbench): blue open, red closed.
+OPEN_COLOUR, CLOSED_COLOUR = (230, 160, 40), (40, 40, 230)
+_OPEN, _CLOSED = OPEN_COLOUR, CLOSED_COLOUR
 _TRUTH = (200, 200, 200)
 _OK, _FAIL = (60, 170, 60), (40, 40, 220)
 
