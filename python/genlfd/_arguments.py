@@ -55,3 +55,14 @@ def output_file(text: str) -> "Path":
     if text.endswith(os.sep) or (os.altsep and text.endswith(os.altsep)):
         raise argparse.ArgumentTypeError(f"{text!r} names a folder; give a file name such as {text}task.model")
     return Path(text)
+
+
+def description(doc: str) -> str:
+    """A command's ``--help`` description: the first paragraph of its module docstring, with the
+    reStructuredText markup the docs need (double backticks, ``:func:`~genlfd.x```) taken out, so
+    a terminal shows plain words."""
+    import re
+
+    text = doc.strip().split("\n\n")[0]
+    text = re.sub(r":[a-z]+:`~?([^`]+)`", lambda m: m.group(1).split(".")[-1] if "~" in m.group(0) else m.group(1), text)
+    return text.replace("``", "")

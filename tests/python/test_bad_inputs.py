@@ -212,3 +212,24 @@ def test_an_output_name_ending_in_a_slash_is_a_folder_not_a_file(folder, tmp_pat
         main(["train", str(folder), "-o", "newdir/"])
     assert info.value.code == 2 and "names a folder" in capsys.readouterr().err
     assert not (tmp_path / "newdir").exists()
+
+
+def test_demos_counts_in_every_command_and_a_folder_comes_with_from(tmp_path, capsys):
+    """`--demos N` is a count in teach, demo and evaluate alike; evaluate reads a folder with
+    `--from DIR` (it was `--demos DIR` there, a count everywhere else)."""
+    assert "at least 2" in one_line_error(capsys, ["evaluate", "--demos", "1", "--trials", "1"])
+    assert "--from" in one_line_error(capsys, ["evaluate", "--task", "all", "--from", str(tmp_path)])
+    with pytest.raises(SystemExit) as stop:  # argparse's own usage message and exit code 2
+        main(["evaluate", "--demos", str(tmp_path)])
+    assert stop.value.code == 2 and "--demos: invalid int value" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["train", "evaluate", "teach", "reproduce", "validate", "inspect", "demo", "upgrade",
+                                     "workbench", "bench", "experiment"])
+def test_help_shows_plain_words_not_markup(command, capsys):
+    with pytest.raises(SystemExit) as stop:
+        main([command, "--help"])
+    out = capsys.readouterr().out
+    assert stop.value.code == 0 and "usage: genlfd" in out
+    for markup in ("``", ":func:", ":class:", ":data:", ":meth:", ":mod:"):
+        assert markup not in out, (command, markup)

@@ -11,12 +11,12 @@ import math
 import sys
 from pathlib import Path
 
-from genlfd._arguments import output_file
+from genlfd._arguments import description, output_file
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("reproduce", help="reproduce the task's path in a new scene",
-                              description=__doc__.split("\n\n")[0])
+                              description=description(__doc__))
     p.add_argument("model", type=Path, help="task model file written by 'genlfd train'")
     p.add_argument("--image", type=Path, help="image of the new scene (image-frame models)")
     p.add_argument("--depth", type=Path, help="optional depth image (.npy, metres along the optical axis)")

@@ -11,7 +11,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from genlfd._arguments import output_file, seed
+from genlfd._arguments import description, output_file, seed
 from genlfd.report.table import emit_json, format_table
 
 
@@ -19,7 +19,7 @@ def register(subparsers) -> None:
     from genlfd.pipeline import DEFAULT_COMPONENTS
 
     p = subparsers.add_parser("train", help="train a task model on a demonstration folder",
-                              description=__doc__.split("\n\n")[0])
+                              description=description(__doc__))
     p.add_argument("folder", type=Path, help="demonstration folder (task.json + images + paths)")
     p.add_argument("-o", "--output", type=output_file, required=True, help="task model file to write (e.g. task.model)")
     p.add_argument("--frames", choices=("image", "known"), default="image",

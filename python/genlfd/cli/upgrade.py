@@ -11,12 +11,12 @@ import argparse
 import warnings
 from pathlib import Path
 
-from genlfd._arguments import output_file
+from genlfd._arguments import description, output_file
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("upgrade", help="rewrite an old task model file as one version 3 file",
-                              description=__doc__.split("\n\n")[0])
+                              description=description(__doc__))
     p.add_argument("model", type=Path, help="task model file (any version)")
     p.add_argument("-o", "--output", type=output_file, help="where to write the upgraded model (default: in place)")
     p.set_defaults(func=main)

@@ -11,12 +11,13 @@ import argparse
 import sys
 from pathlib import Path
 
+from genlfd._arguments import description
 from genlfd.report.table import emit_json, format_table
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("validate", help="reproduce the validation demonstrations and measure the error",
-                              description=__doc__.split("\n\n")[0])
+                              description=description(__doc__))
     p.add_argument("folder", type=Path, help="demonstration folder")
     p.add_argument("model", type=Path, help="task model file written by 'genlfd train'")
     p.add_argument("--json", action="store_true", help="print one JSON object as the last line")

@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from genlfd._arguments import description
+
 
 def _size(text: str) -> tuple:
     try:
@@ -35,7 +37,7 @@ def register(subparsers) -> None:
     from genlfd.sim.tasks import TASKS
 
     p = subparsers.add_parser("workbench", help="a browser workbench: record, train, inspect and test",
-                              description=__doc__.split("\n\n")[0])
+                              description=description(__doc__))
     p.add_argument("folder", nargs="?", type=Path, default=Path("demos"),
                    help="demonstration folder (created on the first save; default: ./demos)")
     p.add_argument("--task", default=None,
