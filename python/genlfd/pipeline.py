@@ -182,7 +182,9 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
     _refuse_identical(paths, tr, folder)
     summary: dict = {"folder": str(folder), "task": ds.name, "frames": frames, "model": model,
                      "n_components": int(n_components), "training": list(tr.indices), "seed": int(seed),
-                     "dropped_inconsistent": dropped}
+                     "dropped_inconsistent": dropped,
+                     # 2-D paths drawn on photos: these columns were not taught (genlfd.demos.thesis)
+                     "planar_paths": list(ds.metadata.get("planar_paths", []))}
     image = None
     if frames == "known":
         if tr.known_frames is None:

@@ -360,3 +360,46 @@ def test_known_frames_become_tpgmm_demonstrations(tmp_path):
     assert np.array_equal(demos[1].path, ds.paths[1][:, :5])
     with pytest.raises(InvalidInput, match="no known frames named"):
         ds.to_demonstrations(["hand"])
+
+
+def _planar_copy(tmp_path, blank=(3, 7), rows=None):
+    """cubeinbox3 as the original tool wrote photo tasks: z (column 3) and gripper (7) empty."""
+
+    dst = tmp_path / "planar"
+    if not SHARED.is_dir():
+        pytest.skip("../shared/data not present")
+    shutil.copytree(SHARED / "cubeinbox3", dst)
+    for f in sorted(dst.glob("demo_*.csv")):
+        lines = f.read_text().splitlines()
+        out = [lines[0]]
+        for i, line in enumerate(lines[1:]):
+            cells = line.split(",")
+            for c in blank:
+                if rows is None or i in rows:
+                    cells[c] = ""
+            out.append(",".join(cells))
+        f.write_text("\n".join(out) + "\n")
+    return dst
+
+
+def test_2d_paths_drawn_on_photos_lie_on_the_work_plane_with_the_gripper_open(tmp_path):
+    ds = load_demonstrations(_planar_copy(tmp_path))
+    assert ds.metadata["planar_paths"] == ["z", "g"]
+    for p in ds.paths:
+        assert np.all(p[:, ds.column("z")] == ds.camera.plane_z) and np.all(p[:, ds.column("g")] == 0)
+    original = load_demonstrations(SHARED / "cubeinbox3")
+    np.testing.assert_array_equal(ds.paths[0][:, 1:3], original.paths[0][:, 1:3])  # x, y untouched
+
+
+def test_a_column_empty_in_some_rows_only_is_still_refused(tmp_path):
+    with pytest.raises(ModelFormatError, match="'z' is not finite"):
+        load_demonstrations(_planar_copy(tmp_path, blank=(3,), rows={5}))
+
+
+def test_2d_photo_paths_train_and_validate(tmp_path, capsys):
+    from genlfd.cli import main
+
+    folder = _planar_copy(tmp_path)
+    assert main(["train", str(folder), "-o", str(tmp_path / "m.model")]) == 0
+    assert "2-D paths (drawn on photos): z and g not demonstrated" in capsys.readouterr().out
+    assert main(["validate", str(folder), str(tmp_path / "m.model")]) == 0

@@ -59,6 +59,9 @@ def print_summary(s: dict) -> None:
           f"{s['training']}, frames: {s['frames']}")
     for index, why in s.get("dropped_inconsistent", {}).items():
         print(f"left out demonstration {index}: its image and path disagree ({why})")
+    if s.get("planar_paths"):
+        print(f"2-D paths (drawn on photos): {' and '.join(s['planar_paths'])} not demonstrated; the model keeps the "
+              "camera's work-plane height and an open gripper")
     if s["frames"] == "known":
         print(f"known frames: {', '.join(s['known_frames'])}")
     else:

@@ -3,6 +3,12 @@
 task.json (camera through its numeric fields, demonstrations, training/validation), demo_N.jpg
 and demo_N.csv with columns ``t,x,y,z,rx,ry,rz,gripper``. In memory the gripper column is ``g``
 and comes fifth: ``t, x, y, z, g, rx, ry, rz``.
+
+Paths the original tool drew on photos are 2-D: their ``z`` and ``gripper`` cells are empty in
+every row. Such a path lies on the camera's work plane with the gripper open: ``z`` is read as
+the plane's height and ``g`` as 0, and the set's metadata says so (``planar_paths``: the
+columns that were not demonstrated), so training and validation work and every report can say
+that height and gripper were not taught. A column empty in some rows only is refused.
 """
 
 from __future__ import annotations
@@ -20,8 +26,10 @@ from genlfd.errors import ModelFormatError
 FORMAT = "genlfd-thesis-task"
 VERSION = 1
 CSV_COLUMNS = ("t", "x", "y", "z", "rx", "ry", "rz", "gripper")
-# Euler angles may be written as empty cells when a recording lacks them (path_format).
+# Euler angles may be written as empty cells when a recording lacks them (path_format); z and the
+# gripper when the path was drawn on a photo (2-D).
 OPTIONAL = ("rx", "ry", "rz")
+PLANAR = ("z", "gripper")
 
 
 def _indices(value: Any, field: str, where: Path) -> list[int]:
@@ -43,11 +51,21 @@ def read_thesis_task(folder: Path, data: dict[str, Any]) -> DemonstrationSet:
     if not isinstance(demos, list) or not demos:
         raise ModelFormatError(f"{where}: 'demonstrations' must be a non-empty list")
     indices, images, paths, image_files, path_files, columns = [], [], [], [], [], None
+    planar = None  # the columns every path left empty (2-D paths drawn on photos)
     for k, d in enumerate(demos):
         if not isinstance(d, dict) or not isinstance(d.get("index"), int):
             raise ModelFormatError(f"{where}: demonstrations[{k}] must be an object with an integer 'index'")
         img_file, csv_file, img = _files.read_demo_image(folder, d, k, where, camera)
-        raw, kept = _files.read_csv(csv_file, CSV_COLUMNS, OPTIONAL)
+        raw, kept = _files.read_csv(csv_file, CSV_COLUMNS, OPTIONAL + PLANAR)
+        empty = [c for c in PLANAR if c not in kept]
+        if planar is None:
+            planar = empty
+        elif empty != planar:
+            raise ModelFormatError(f"{csv_file}: columns {empty or 'none'} are empty here but {planar or 'none'} in "
+                                   f"{path_files[0].name}; a task's paths are all 2-D (drawn on photos) or none")
+        for c in empty:  # a 2-D path: on the work plane, the gripper open
+            raw = np.column_stack([raw, np.full(len(raw), camera.plane_z if c == "z" else 0.0)])
+            kept = [*kept, c]
         names = ["g" if c == "gripper" else c for c in kept]
         order = [names.index(c) for c in ("t", "x", "y", "z", "g")] + [i for i, c in enumerate(names) if c in OPTIONAL]
         path, names = raw[:, order], [names[i] for i in order]
@@ -76,6 +94,8 @@ def read_thesis_task(folder: Path, data: dict[str, Any]) -> DemonstrationSet:
     skip = {"format", "name", "camera", "demonstrations", "training_demonstrations", "validation_demonstration",
             "known_issues"}
     metadata = {k: v for k, v in data.items() if k not in skip}
+    if planar:
+        metadata["planar_paths"] = ["g" if c == "gripper" else c for c in planar]
     return DemonstrationSet(name=str(data.get("name", folder.name)), indices=indices, images=images,
                             paths=[np.ascontiguousarray(p) for p in paths], columns=list(columns or []),
                             camera=camera, training=training, validation=validation, source=folder,
