@@ -1,0 +1,21 @@
+"""``genlfd experiment thesis-tasks``: its JSON contract on one real task, with the thesis's figure."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from genlfd.cli import main
+from genlfd.experiments.thesis_tasks import DATA
+
+
+@pytest.mark.skipif(not (DATA / "handover").is_dir(), reason="../shared/data not present")
+def test_thesis_tasks_prints_a_table_and_the_json_the_issue_names(capsys):
+    assert main(["experiment", "thesis-tasks", "--tasks", "handover", "--no-loo", "--json"]) == 0
+    out = capsys.readouterr().out
+    data = json.loads(out.strip().splitlines()[-1])
+    entry = data["tasks"]["handover"]
+    assert entry["thesis_d_total"] == 0.0097
+    assert 0 < entry["demo6"]["d_total"] < 0.1 and "hand" in entry["demo6"]["frames"]
+    assert "thesis d_total" in out and "handover" in out
