@@ -107,16 +107,25 @@ void bind_task_model(py::module_& root) {
       .def_readonly("covariances", &TaskPath::covariances)
       .def_readonly("frames", &TaskPath::frames);
 
+  py::class_<Workspace>(m, "Workspace", "Where the demonstrated paths ran (genlfd::Workspace).")
+      .def(py::init([](Eigen::Vector3d lo, Eigen::Vector3d hi) { return Workspace{lo, hi}; }), py::arg("lo"),
+           py::arg("hi"))
+      .def_readonly("lo", &Workspace::lo)
+      .def_readonly("hi", &Workspace::hi)
+      .def("reach_margin", &Workspace::reach_margin);
+
   py::class_<TaskModel>(m, "TaskModel", "C++ task model; use genlfd.TaskModel.")
       .def(py::init([](const py::object& model, std::vector<FrameSpec> frames, int yaw_order,
-                       std::optional<ImageFrameSet> image, std::string name, std::string info_json) {
+                       std::optional<ImageFrameSet> image, std::string name, std::string info_json,
+                       std::optional<Workspace> workspace) {
              TaskGMM gmm = py::isinstance<RingTPGMM>(model) ? TaskGMM(model.cast<RingTPGMM>())
                                                              : TaskGMM(model.cast<TPGMM>());
              return TaskModel(std::move(gmm), std::move(frames), yaw_order, std::move(image), std::move(name),
-                              std::move(info_json));
+                              std::move(info_json), std::move(workspace));
            }),
            py::arg("model"), py::arg("frames"), py::arg("yaw_order"), py::arg("image"), py::arg("name") = "",
-           py::arg("info_json") = "{}")
+           py::arg("info_json") = "{}", py::arg("workspace") = py::none())
+      .def_property_readonly("workspace", &TaskModel::workspace)
       .def_static("load", &TaskModel::load, py::arg("path"))
       .def_static(
           "from_bytes", [](const py::bytes& b, const std::string& source) { return TaskModel::from_bytes(b, source); },

@@ -249,7 +249,9 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
     model_paths = [_with_yaw(p, y, yaw_order) for p, y in zip(paths, yaw)] if yaw_order else paths
     demos = _demonstrations(model_paths, poses, specs, yaw_order)
     fitted = _fit(model, demos, n_components, seed, yaw_order)
-    task_model = TaskModel(fitted, specs, frames, image, name=ds.name, yaw_order=yaw_order)
+    xyz = np.concatenate([p[:, 1:4] for p in paths])
+    task_model = TaskModel(fitted, specs, frames, image, name=ds.name, yaw_order=yaw_order,
+                           workspace=(xyz.min(axis=0), xyz.max(axis=0)))
     summary["orientation_less"] = {s.name: not s.oriented for s in specs}
     summary["anchors_m"] = {s.name: [float(v) for v in s.anchor] for s in specs if not s.oriented}
     d = []

@@ -48,10 +48,13 @@ class TaskModel:
         (cos n yaw, sin n yaw), expressed in every frame by that frame's angle times n. n is the
         rotational symmetry the demonstrations show (a cube grasped every 90 degrees: n = 4), so
         the wrap-around and the symmetry are both absorbed; a path's yaw is known modulo 2 pi / n.
+    workspace : (lo, hi), optional
+        The box (world x, y, z metres) the demonstrated paths ran in; a reproduction that leaves
+        it by more than its reach margin is refused (``genlfd::Workspace``). ``train`` sets it.
     """
 
     def __init__(self, model, frames: Sequence[FrameSpec], source: str, image: Optional[ImageFrames] = None,
-                 info: Optional[dict] = None, name: str = "", yaw_order: int = 0):
+                 info: Optional[dict] = None, name: str = "", yaw_order: int = 0, workspace=None):
         if source not in SOURCES:
             raise InvalidInput(f"source must be one of {SOURCES}, got {source!r}")
         if source == "image" and image is None:
@@ -67,6 +70,7 @@ class TaskModel:
         self.info = dict(info or {})
         self.name = name
         self.yaw_order = int(yaw_order)
+        self.workspace = None if workspace is None else tuple(np.asarray(v, float).reshape(3) for v in workspace)
         self._core = None
 
     @property
@@ -79,8 +83,9 @@ class TaskModel:
 
     def _build_core(self):
         image = self.image.to_core() if self.image is not None else None
+        workspace = _genlfd.vision.Workspace(*self.workspace) if self.workspace is not None else None
         return _genlfd.vision.TaskModel(self.model.core_, [f.to_core() for f in self.frames], self.yaw_order, image,
-                                        self.name, _info_json(self.info))
+                                        self.name, _info_json(self.info), workspace)
 
     @property
     def kind(self) -> str:
@@ -151,8 +156,9 @@ class TaskModel:
 
         model = RingTPGMM.from_core(core.model) if core.ring else TPGMM.from_core(core.model)
         image = ImageFrames.from_core(core.image) if core.image is not None else None
+        workspace = (core.workspace.lo, core.workspace.hi) if core.workspace is not None else None
         out = cls(model, [FrameSpec.from_core(f) for f in core.frames], "image" if image is not None else "known",
-                  image, json.loads(core.info_json), core.name, core.yaw_order)
+                  image, json.loads(core.info_json), core.name, core.yaw_order, workspace)
         out._core = core
         return out
 

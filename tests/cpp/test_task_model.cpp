@@ -122,6 +122,31 @@ TEST_CASE("known-frame task model: reproduce is the TP-GMR of its frames, outsid
   CHECK_THROWS_WITH(tm.locate(cv::Mat(10, 10, CV_8UC3)), Contains("known frames"));
 }
 
+TEST_CASE("a task model with a workspace refuses a path far beyond it, and keeps it in its file") {
+  const TaskModel plain = known_model();
+  const LocatedFrames near = plain.given({{"start", {0.02, -0.01, 0.3}}, {"goal", {1.0, 0.05, -0.2}}});
+  const TaskPath path = plain.reproduce(near);
+  // The box of this path itself: its reproduction lies inside, 100 m away lies far outside.
+  const Eigen::MatrixXd xyz = path.values.middleCols(1, 3);
+  const Workspace box{xyz.colwise().minCoeff().transpose(), xyz.colwise().maxCoeff().transpose()};
+  const TaskModel tm(std::get<TPGMM>(plain.model()), plain.frames(), 0, std::nullopt, "two-frame", "{}", box);
+  CHECK(tm.reproduce(near).values.isApprox(path.values));
+  // By hand: the margin is max(0.25, extent) per axis.
+  CHECK(box.reach_margin().isApprox((box.hi - box.lo).cwiseMax(Eigen::Vector3d::Constant(0.25))));
+  const LocatedFrames far = tm.given({{"start", {100.02, -0.01, 0.3}}, {"goal", {101.0, 0.05, -0.2}}});
+  CHECK_THROWS_AS(tm.reproduce(far), InvalidInput);
+  CHECK_THROWS_WITH(tm.reproduce(far), Contains("beyond where the demonstrated paths ran") && Contains("metres"));
+  const TaskModel back = TaskModel::from_bytes(tm.to_bytes());
+  REQUIRE(back.workspace().has_value());
+  CHECK(back.workspace()->lo == box.lo);
+  CHECK(back.workspace()->hi == box.hi);
+  CHECK_THROWS_AS(back.reproduce(far), InvalidInput);
+  CHECK_FALSE(TaskModel::from_bytes(plain.to_bytes()).workspace().has_value());  // files without one: no check
+  auto [header, arrays] = split(tm.to_bytes());
+  header["workspace"]["lo"][0] = 5.0;  // lo above hi
+  CHECK_THROWS_WITH(TaskModel::from_bytes(join(header, arrays)), Contains("workspace"));
+}
+
 TEST_CASE("task model file: round trip byte for byte; truncation, edits and newer versions refused by name") {
   const TaskModel tm = known_model();
   const fs::path dir = fs::temp_directory_path() / ("genlfd-task-model-" + std::to_string(::getpid()));

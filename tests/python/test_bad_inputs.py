@@ -233,3 +233,17 @@ def test_help_shows_plain_words_not_markup(command, capsys):
     assert stop.value.code == 0 and "usage: genlfd" in out
     for markup in ("``", ":func:", ":class:", ":data:", ":meth:", ":mod:"):
         assert markup not in out, (command, markup)
+
+
+def test_N23d_frames_far_from_where_the_task_was_taught_give_no_path(known_model, tmp_path, capsys):
+    """Frames 100 m away gave a path 100 m away; now the path is refused, naming the region the
+    demonstrations covered (a model trained before this check has no region and is not checked)."""
+    from genlfd.task_model import TaskModel
+
+    tm = TaskModel.load(known_model)
+    assert tm.workspace is not None and np.all(tm.workspace[0] <= tm.workspace[1])
+    argv = ["reproduce", str(known_model), "-o", str(tmp_path / "p.csv")]
+    for name in tm.frame_names:
+        argv += ["--frame", f"{name}=100.4,100.1,0"]
+    line = one_line_error(capsys, argv)
+    assert "beyond where the demonstrated paths ran" in line and not (tmp_path / "p.csv").exists()

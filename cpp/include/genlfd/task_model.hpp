@@ -104,6 +104,17 @@ std::vector<Frame> task_parameters(const std::vector<FrameSpec>& specs, int yaw_
 
 using TaskGMM = std::variant<TPGMM, RingTPGMM>;
 
+/// The box the demonstrated paths filled (world x, y, z metres). A reproduced path may leave it,
+/// as new scenes move the objects, but only by the margin of reach_margin(): beyond, the frames
+/// given or found are not where the task was taught (frames in millimetres, a wrong camera, a
+/// keypoint matched across the room), and a path there is refused rather than handed to a robot.
+struct Workspace {
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero();
+  Eigen::Vector3d hi = Eigen::Vector3d::Zero();
+  /// Per axis: the larger of 0.25 m and the box's own extent (a path may reach as far again).
+  Eigen::Vector3d reach_margin() const { return ((hi - lo).array().max(0.25)).matrix(); }
+};
+
 class TaskModel {
 public:
   /// @param model fitted on columns t, x, y, z, g (+ yaw_cos, yaw_sin when yaw_order > 0), one
@@ -111,8 +122,10 @@ public:
   /// @param image required when the specs are group or hand frames, absent for known frames
   /// @param info_json the training summary, a JSON object kept in the file
   /// @throws InvalidInput when the parts disagree (frame counts, groups out of range, layout)
+  /// @param workspace where the demonstrated paths ran; reproduce() refuses paths far beyond it
+  ///        (none: no such check, as in files written before it existed)
   TaskModel(TaskGMM model, std::vector<FrameSpec> frames, int yaw_order, std::optional<ImageFrameSet> image,
-            std::string name = "", std::string info_json = "{}");
+            std::string name = "", std::string info_json = "{}", std::optional<Workspace> workspace = std::nullopt);
 
   /// @throws ModelFormatError naming the file and what is wrong (missing, truncated, edited,
   ///         newer version, inconsistent parts); InvalidInput for a folder or a FIFO
@@ -132,7 +145,8 @@ public:
   LocatedFrames given(const std::map<std::string, Eigen::Vector3d>& poses) const;
 
   /// The TP-GMR path on the training time grid, or at times @p t (inside the trained range).
-  /// @throws InvalidInput for times outside the trained range or a wrong number of frames
+  /// @throws InvalidInput for times outside the trained range, a wrong number of frames, or a
+  ///         path beyond the workspace's reach margin (naming the sample and the box)
   TaskPath reproduce(const LocatedFrames& frames) const;
   TaskPath reproduce(const LocatedFrames& frames, const Eigen::RowVectorXd& t) const;
   /// locate() then reproduce().
@@ -154,6 +168,7 @@ public:
   const Camera& camera() const;  ///< @throws InvalidInput for a known-frame model
   const std::string& name() const { return name_; }
   const std::string& info_json() const { return info_json_; }
+  const std::optional<Workspace>& workspace() const { return workspace_; }
   std::vector<std::string> columns() const;  ///< the model's data columns
 
   /// Layout of the model's data for a yaw order: (t, x, y, z, g), yaw (cos, sin) spatial too.
@@ -168,6 +183,7 @@ private:
   std::optional<ImageFrameSet> image_;
   std::string name_;
   std::string info_json_;
+  std::optional<Workspace> workspace_;
   std::optional<Camera> camera_;
   std::vector<int> group_ids_;  // relevant groups in model order
   // Strict (the original's test-time ratio) and loose (retry) localisers; built once, const.

@@ -61,15 +61,53 @@ Eigen::Vector3d FrameSpec::origin(const Eigen::Vector3d& lead) const {
   return {xy.x(), xy.y(), oriented ? lead.z() : 0.0};
 }
 
+namespace {
+
+// A path beyond the workspace's reach margin: InvalidInput naming its farthest sample and the box.
+void refuse_beyond_reach(const Eigen::MatrixXd& values, const Workspace& w) {
+  const Eigen::Vector3d margin = w.reach_margin();
+  double worst = 0.0;
+  Eigen::Index at = -1;
+  for (Eigen::Index i = 0; i < values.rows(); ++i) {
+    const Eigen::Vector3d p = values.row(i).segment<3>(1).transpose();
+    const Eigen::Vector3d out = ((w.lo - margin - p).cwiseMax(p - w.hi - margin)).cwiseMax(0.0);
+    if (out.norm() > worst) worst = out.norm(), at = i;
+  }
+  if (at < 0) return;
+  auto fixed = [](double v) {
+    std::ostringstream s;
+    s.setf(std::ios::fixed);
+    s.precision(3);
+    s << v;
+    return s.str();
+  };
+  const Eigen::Vector3d p = values.row(at).segment<3>(1).transpose();
+  std::string box;
+  const char* axes = "xyz";
+  for (int k = 0; k < 3; ++k)
+    box += std::string(k ? ", " : "") + axes[k] + " " + fixed(w.lo(k)) + ".." + fixed(w.hi(k));
+  throw InvalidInput("the path reaches (" + fixed(p.x()) + ", " + fixed(p.y()) + ", " + fixed(p.z()) + ") m at sample " +
+                     std::to_string(at) + ", " + fixed(worst) + " m beyond where the demonstrated paths ran (" + box +
+                     " m, grown by " + fixed(margin.minCoeff()) + "-" + fixed(margin.maxCoeff()) +
+                     " m); the frames are not where the task was taught: are their poses in metres, in the camera's "
+                     "world? Refusing the path");
+}
+
+}  // namespace
+
 TaskModel::TaskModel(TaskGMM model, std::vector<FrameSpec> frames, int yaw_order, std::optional<ImageFrameSet> image,
-                     std::string name, std::string info_json)
+                     std::string name, std::string info_json, std::optional<Workspace> workspace)
     : model_(std::move(model)),
       frames_(std::move(frames)),
       yaw_order_(yaw_order),
       image_(std::move(image)),
       name_(std::move(name)),
-      info_json_(std::move(info_json)) {
+      info_json_(std::move(info_json)),
+      workspace_(std::move(workspace)) {
   if (yaw_order_ < 0 || yaw_order_ > 12) throw InvalidInput("yaw_order must be 0-12, got " + std::to_string(yaw_order_));
+  if (workspace_ && !(workspace_->lo.allFinite() && workspace_->hi.allFinite() &&
+                      (workspace_->lo.array() <= workspace_->hi.array()).all()))
+    throw InvalidInput("TaskModel: the workspace must be finite with lo <= hi on every axis");
   const TPGMM& m = tpgmm();
   if (!m.fitted()) throw InvalidInput("TaskModel: the model is not fitted");
   if (frames_.empty()) throw InvalidInput("TaskModel: no frames");
@@ -270,6 +308,7 @@ TaskPath TaskModel::reproduce(const LocatedFrames& frames, const Eigen::RowVecto
     for (Eigen::Index i = 0; i < t.size(); ++i) out.values(i, 5) = std::atan2(r.means(5, i), r.means(4, i)) / yaw_order_;
   out.covariances = std::move(r.covariances);
   out.frames = frames;
+  if (workspace_) refuse_beyond_reach(out.values, *workspace_);
   return out;
 }
 

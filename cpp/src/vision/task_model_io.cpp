@@ -347,6 +347,9 @@ std::string TaskModel::to_bytes() const {
   doc["arrays"] = arrays.table();
   doc["data"] = {{"bytes", arrays.data().size()}, {"crc32", crc32(arrays.data())}};
   doc["training"] = json::parse(info_json_);
+  if (workspace_)
+    doc["workspace"] = {{"lo", {workspace_->lo.x(), workspace_->lo.y(), workspace_->lo.z()}},
+                        {"hi", {workspace_->hi.x(), workspace_->hi.y(), workspace_->hi.z()}}};
   const std::string header = doc.dump();
   std::string out(kMagic, kMagic + 8);
   std::uint64_t h = header.size();
@@ -419,9 +422,16 @@ TaskModel TaskModel::from_bytes(const std::string& bytes, const std::string& sou
   }
   const json& training = r.key(doc, "top level", "training");
   if (!training.is_object()) r.fail("training", "expected an object");
+  std::optional<Workspace> workspace;  // optional: files written before it have none
+  if (doc.contains("workspace")) {
+    const json& w = doc["workspace"];
+    if (!w.is_object()) r.fail("workspace", "expected an object with lo and hi");
+    workspace = Workspace{r.vector(r.key(w, "workspace", "lo"), "workspace.lo", 3),
+                          r.vector(r.key(w, "workspace", "hi"), "workspace.hi", 3)};
+  }
   try {
     return TaskModel(std::move(model), std::move(specs), yaw_order, std::move(image),
-                     r.string(r.key(doc, "top level", "name"), "name"), training.dump());
+                     r.string(r.key(doc, "top level", "name"), "name"), training.dump(), std::move(workspace));
   } catch (const InvalidInput& e) {
     throw ModelFormatError(source + ": " + e.what());
   }
