@@ -77,6 +77,8 @@ product of Gaussians per time step. Use genlfd.relevance.SubsetReproducer (accep
       .def_property_readonly("relevant", [](const RelevanceResult& r) { return r.relevant; })
       .def_property_readonly("policy", [](const RelevanceResult& r) { return vector_array(r.policy); })
       .def_property_readonly("cost", [](const RelevanceResult& r) { return r.cost; })
+      .def_property_readonly("n_reproductions", [](const RelevanceResult& r) { return r.n_reproductions; })
+      .def_property_readonly("frame_scores", [](const RelevanceResult& r) { return vector_array(r.frame_scores); })
       .def_property_readonly("cost_history", [](const RelevanceResult& r) {
         return to_array(r.cost_history.data(), {static_cast<py::ssize_t>(r.cost_history.size())});
       })

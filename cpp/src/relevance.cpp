@@ -78,14 +78,138 @@ void update_policy(Eigen::VectorXd& policy, const std::vector<Eigen::VectorXd>& 
   renormalise(policy);
 }
 
+// Every subset of size k of `frames` (ascending), ranked by mean cost over all demonstrations;
+// appended to r.subsets / r.subset_costs in lexicographic order; ties go to the first. Returns the
+// best subset and sets *best_cost. For each frame f, r.policy(f) becomes the lowest cost of a
+// subset containing it (when r.policy has P entries).
+std::vector<int> exact_over(const SubsetReproducer& rep, const std::vector<int>& frames, int k, RelevanceResult& r,
+                            double* best_cost) {
+  const int n = static_cast<int>(frames.size());
+  std::vector<int> idx(k), s(k), best;
+  std::iota(idx.begin(), idx.end(), 0);
+  *best_cost = std::numeric_limits<double>::infinity();
+  while (true) {
+    for (int i = 0; i < k; ++i) s[i] = frames[idx[i]];
+    const double c = rep.mean_cost(s);
+    r.n_reproductions += rep.n_demos();
+    r.subsets.push_back(s);
+    r.subset_costs.push_back(c);
+    if (r.policy.size() == rep.n_frames())
+      for (int f : s) r.policy(f) = std::min(r.policy(f), c);
+    if (c < *best_cost) {
+      *best_cost = c;
+      best = s;
+    }
+    // Next combination in lexicographic order.
+    int i = k - 1;
+    while (i >= 0 && idx[i] == n - k + i) --i;
+    if (i < 0) break;
+    ++idx[i];
+    for (int j = i + 1; j < k; ++j) idx[j] = idx[j - 1] + 1;
+  }
+  return best;
+}
+
+// Successive elimination (RelevanceUpdate::Elimination). The budget B (reproductions) is split
+// into an exact stage over the n_final survivors, the largest n with M C(n, k) <= B / 2 (at once
+// when M C(P, k) <= B), and equal shares for the halving stages P -> P/2 -> ... -> n_final. A stage
+// runs rounds; a round shuffles the survivors, cuts them into groups of k (the last group filled up
+// with other survivors) and reproduces one randomly drawn demonstration with every group: all
+// frames of a round are judged on the same demonstration, so its difficulty cancels in the
+// comparison. A frame's score is the mean cost of all groups it was in (over every stage it
+// survived, which all survivors share). A true frame paired with a distractor reproduces far
+// better than two distractors, so its score is low from the first round on, whatever its partner;
+// and nothing ever stops it from being tried, unlike a policy that can starve it.
+RelevanceResult search_elimination(const SubsetReproducer& rep, const RelevanceOptions& o) {
+  const int P = rep.n_frames(), k = o.n_relevant, M = rep.n_demos();
+  const long long budget = o.n_iter > 0 ? o.n_iter : 10LL * P * k;
+  std::mt19937_64 rng(o.random_state);
+  auto exact_cost = [&](int n) -> long double { return static_cast<long double>(n_subsets(n, k)) * M; };
+
+  RelevanceResult r;
+  r.delta_history.resize(P, 0);
+  r.frame_scores = Eigen::VectorXd::Constant(P, std::numeric_limits<double>::quiet_NaN());
+  std::vector<int> alive(P);
+  std::iota(alive.begin(), alive.end(), 0);
+  std::vector<Eigen::VectorXd> histo;
+  auto record_policy = [&]() {
+    Eigen::VectorXd pol = Eigen::VectorXd::Zero(P);
+    for (int f : alive) pol(f) = 1.0 / static_cast<double>(alive.size());
+    histo.push_back(pol);
+  };
+  record_policy();
+
+  if (exact_cost(P) > budget) {
+    int n_final = k;
+    while (n_final < P && exact_cost(n_final + 1) <= budget / 2.0L) ++n_final;
+    int stages = 0;
+    for (int n = P; n > n_final; n = std::max(n_final, (n + 1) / 2)) ++stages;
+    const long long stage_budget = (budget - static_cast<long long>(exact_cost(n_final))) / stages;
+    Eigen::VectorXd sum = Eigen::VectorXd::Zero(P), count = Eigen::VectorXd::Zero(P);
+    std::vector<int> order, group(k);
+    while (static_cast<int>(alive.size()) > n_final) {
+      const int n = static_cast<int>(alive.size());
+      const int groups = (n + k - 1) / k;
+      const long long rounds = std::max<long long>(1, stage_budget / groups);
+      for (long long round = 0; round < rounds; ++round) {
+        order = alive;
+        for (int i = n - 1; i > 0; --i) std::swap(order[i], order[uniform_index(rng, i + 1)]);
+        const int m = uniform_index(rng, M);
+        for (int g = 0; g < groups; ++g) {
+          int filled = 0;
+          for (int i = g * k; i < std::min(n, (g + 1) * k); ++i) group[filled++] = order[i];
+          // Fill the last group with distinct survivors from the front of this round's order.
+          for (int i = 0; filled < k; ++i)
+            if (std::find(group.begin(), group.begin() + filled, order[i]) == group.begin() + filled)
+              group[filled++] = order[i];
+          std::vector<int> subset(group);
+          std::sort(subset.begin(), subset.end());
+          const double c = rep.cost(m, subset);
+          ++r.n_reproductions;
+          for (int f : subset) {
+            sum(f) += c;
+            count(f) += 1.0;
+          }
+          r.cost_history.push_back(c);
+          r.chosen_history.push_back(subset);
+          r.demo_history.push_back(m);
+        }
+      }
+      for (int f : alive) r.frame_scores(f) = sum(f) / count(f);
+      // Keep the better half (lower score; ties to the lower index), never fewer than n_final.
+      std::stable_sort(alive.begin(), alive.end(),
+                       [&](int a, int b) { return r.frame_scores(a) < r.frame_scores(b); });
+      alive.resize(std::max(n_final, (n + 1) / 2));
+      std::sort(alive.begin(), alive.end());
+      record_policy();
+    }
+  }
+  double best = 0.0;
+  r.relevant = exact_over(rep, alive, k, r, &best);  // r.policy is still empty: not touched
+  r.cost = best;
+  r.policy = Eigen::VectorXd::Zero(P);
+  for (int f : r.relevant) r.policy(f) = 1.0 / k;
+  histo.push_back(r.policy);
+  r.policy_history.resize(P, static_cast<Eigen::Index>(histo.size()));
+  for (size_t i = 0; i < histo.size(); ++i) r.policy_history.col(static_cast<Eigen::Index>(i)) = histo[i];
+  return r;
+}
+
 }  // namespace
 
-std::string to_string(RelevanceUpdate u) { return u == RelevanceUpdate::Thesis ? "thesis" : "original"; }
+std::string to_string(RelevanceUpdate u) {
+  switch (u) {
+    case RelevanceUpdate::Thesis: return "thesis";
+    case RelevanceUpdate::Elimination: return "elimination";
+    default: return "original";
+  }
+}
 
 RelevanceUpdate relevance_update_from_string(const std::string& s) {
   if (s == "original") return RelevanceUpdate::Original;
   if (s == "thesis") return RelevanceUpdate::Thesis;
-  throw InvalidInput("update must be \"original\" or \"thesis\", got \"" + s + "\"");
+  if (s == "elimination") return RelevanceUpdate::Elimination;
+  throw InvalidInput("update must be \"elimination\", \"original\" or \"thesis\", got \"" + s + "\"");
 }
 
 void RelevanceOptions::validate() const {
@@ -123,6 +247,7 @@ RelevanceResult search_relevant_rl(const SubsetReproducer& rep, const RelevanceO
   o.validate();
   const int P = rep.n_frames(), k = o.n_relevant;
   check_n_relevant(k, P, "search_relevant_rl");
+  if (o.update == RelevanceUpdate::Elimination) return search_elimination(rep, o);
   const int n_iter = o.n_iter > 0 ? o.n_iter : 10 * P * k;
   const int period = o.period > 0 ? o.period : P;
   std::mt19937_64 rng(o.random_state);
@@ -162,6 +287,7 @@ RelevanceResult search_relevant_rl(const SubsetReproducer& rep, const RelevanceO
   for (size_t i = 0; i < histo.size(); ++i) r.policy_history.col(static_cast<Eigen::Index>(i)) = histo[i];
   r.relevant = top_k(policy, k);
   r.cost = rep.mean_cost(r.relevant);
+  r.n_reproductions = n_iter;  // the final mean_cost only reports the answer, it does not search
   return r;
 }
 
@@ -182,25 +308,9 @@ RelevanceResult search_relevant_exhaustive(const SubsetReproducer& rep, int n_re
                        std::to_string(max_subsets) + "; use the RL search or raise max_subsets");
   RelevanceResult r;
   r.policy = Eigen::VectorXd::Constant(P, std::numeric_limits<double>::infinity());
-  r.cost = std::numeric_limits<double>::infinity();
-  std::vector<int> s(n_relevant);
-  std::iota(s.begin(), s.end(), 0);
-  while (true) {
-    const double c = rep.mean_cost(s);
-    r.subsets.push_back(s);
-    r.subset_costs.push_back(c);
-    for (int f : s) r.policy(f) = std::min(r.policy(f), c);
-    if (c < r.cost) {
-      r.cost = c;
-      r.relevant = s;
-    }
-    // Next combination in lexicographic order.
-    int i = n_relevant - 1;
-    while (i >= 0 && s[i] == P - n_relevant + i) --i;
-    if (i < 0) break;
-    ++s[i];
-    for (int j = i + 1; j < n_relevant; ++j) s[j] = s[j - 1] + 1;
-  }
+  std::vector<int> all(P);
+  std::iota(all.begin(), all.end(), 0);
+  r.relevant = exact_over(rep, all, n_relevant, r, &r.cost);
   return r;
 }
 

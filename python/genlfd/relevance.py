@@ -25,7 +25,7 @@ _R = _genlfd.RELEVANCE_DEFAULTS  # the core's RelevanceOptions defaults
 __all__ = ["RelevantFrameSearch", "SubsetReproducer", "choose_n_relevant", "reproduce_subset"]
 
 METHODS = ("rl", "exhaustive", "importance")
-UPDATES = ("original", "thesis")
+UPDATES = ("elimination", "original", "thesis")
 
 
 def _core_of(model, what: str):
@@ -134,7 +134,7 @@ def reproduce_subset(model, subset: Sequence[int], frames, t=None):
 
 
 def choose_n_relevant(reproducer: SubsetReproducer, max_relevant: int = 4, *, tolerance: float = 0.3,
-                      max_subsets: int = 5000, update: str = "original", random_state: int = 0):
+                      max_subsets: int = 5000, update: str = _R["update"], random_state: int = 0):
     """How many relevant frames the demonstrations need, and which.
 
     For k = 1 .. ``max_relevant`` (clipped to P), the best subset of size k: exhaustive when
@@ -176,17 +176,22 @@ class RelevantFrameSearch(Params):
         policy on a random training demonstration. ``"exhaustive"``: every subset, ranked by the
         cost averaged over all demonstrations (refused beyond ``max_subsets``).
         ``"importance"``: the frames of largest importance score (Alizadeh et al.).
-    update : {"original", "thesis"}, default "original"
-        RL policy update. ``"original"`` (the original code): each frame chosen in the period
-        gains the mean of ``r * Delta`` over the iterations that chose it. ``"thesis"`` (the
-        thesis text): every frame gains the sum of ``r * Delta`` over the period.
+    update : {"elimination", "original", "thesis"}, default "elimination"
+        RL rule. ``"elimination"`` (successive elimination, a bandit rule; docs/relevance.md):
+        rounds try every surviving frame once in random groups of ``n_relevant`` on one
+        demonstration, a frame's score is the mean cost of its groups, the better half survives
+        each stage, and the last few survivors are searched exactly; within the same budget of
+        ``10 P n_relevant`` reproductions. ``"original"`` (the original code): each frame chosen
+        in the period gains the mean of ``r * Delta`` over the iterations that chose it.
+        ``"thesis"`` (the thesis text): every frame gains the sum of ``r * Delta`` over the period.
     exploration : float, default 0.05
         Perturbation scale, ``Delta = exploration * (rand - policy)``, in (0, 1).
     reward_slope : float, default 5.0
         Reward ``sigmoid(-reward_slope * cost_norm)`` of an iteration whose period-normalised
         cost is ``cost_norm`` in [0, 1].
     n_iter : int, optional
-        RL iterations; default ``10 P n_relevant``.
+        RL budget in reproductions (one training demonstration reproduced with one subset);
+        default ``10 P n_relevant``. For "original"/"thesis" one per iteration.
     period : int, optional
         RL iterations per policy update; default P.
     max_subsets : int, default 5000
@@ -210,10 +215,16 @@ class RelevantFrameSearch(Params):
     relevant_ : ndarray of int, shape (n_relevant,)
         The chosen frame indices, ascending.
     policy_ : ndarray, shape (P,)
-        RL: the final probRelev (non-negative, sums to 1). Importance: the scores (sum to 1).
+        RL: the final probRelev (non-negative, sums to 1; elimination: ``1 / n_relevant`` on
+        the answer). Importance: the scores (sum to 1).
         Exhaustive: for each frame, the lowest cost of a subset containing it (metres).
     cost_ : float
         Mean training cost of ``relevant_``, metres.
+    n_reproductions_ : int
+        Demonstrations the search reproduced (RL: its budget used; exhaustive: M C(P, k)).
+    frame_scores_ : ndarray, shape (P,) or (0,)
+        RL elimination: each frame's mean group cost when it was eliminated (or at the last
+        stage), metres; NaN for frames never tried (when the exact stage covered all).
     cost_history_ : ndarray, shape (n_iter,)
         RL: the cost of each iteration's subset, metres (empty for the other methods).
     chosen_history_ : ndarray of int, shape (n_iter, n_relevant)
@@ -307,6 +318,8 @@ class RelevantFrameSearch(Params):
         self.relevant_ = np.asarray(result.relevant, dtype=np.int64)
         self.policy_ = result.policy
         self.cost_ = result.cost
+        self.n_reproductions_ = int(result.n_reproductions)
+        self.frame_scores_ = result.frame_scores
         self.cost_history_ = result.cost_history
         self.chosen_history_ = result.chosen_history
         self.demo_history_ = result.demo_history

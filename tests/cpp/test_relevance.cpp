@@ -62,6 +62,7 @@ TEST_CASE("RL search finds the two true frames among five and agrees with the ex
   const Task task = make_task(5, 3, 1, 5, 7);
   const TPGMM model = fitted(task);
   RelevanceOptions o;
+  o.update = RelevanceUpdate::Original;
   o.random_state = 3;
   const RelevanceResult rl = search_relevant_rl(model, task.demos, o);
   const RelevanceResult ex = search_relevant_exhaustive(model, task.demos, 2);
@@ -69,6 +70,7 @@ TEST_CASE("RL search finds the two true frames among five and agrees with the ex
   CHECK(ex.relevant == sorted_pair(task.a, task.b));
   CHECK(rl.cost == Approx(ex.cost).epsilon(1e-12));
   CHECK(rl.cost_history.size() == 100u);  // 10 P nbRelev
+  CHECK(rl.n_reproductions == 100);
   CHECK(rl.policy_history.cols() == 21);  // initial policy + one per period of P
   // The true pair reproduces far better than any pair missing a true frame.
   for (size_t i = 0; i < ex.subsets.size(); ++i)
@@ -136,6 +138,106 @@ TEST_CASE("the first period's update follows GENLFD.md section 8, rebuilt from t
     policy = policy.cwiseMax(0.0) / policy.cwiseMax(0.0).sum();
     CHECK((r.policy_history.col(1) - policy).cwiseAbs().maxCoeff() < 1e-14);
   }
+}
+
+TEST_CASE("elimination is the default rule, finds the true pair within 10 P nbRelev and repeats exactly") {
+  CHECK(RelevanceOptions{}.update == RelevanceUpdate::Elimination);
+  CHECK(relevance_update_from_string("elimination") == RelevanceUpdate::Elimination);
+  CHECK(to_string(RelevanceUpdate::Elimination) == "elimination");
+  for (const int P : {5, 12, 40}) {
+    const Task task = make_task(P, P - 2, 1, 5, 100 + P);
+    const SubsetReproducer rep(fitted(task), task.demos);
+    RelevanceOptions o;
+    o.random_state = 7;
+    const RelevanceResult r1 = search_relevant_rl(rep, o), r2 = search_relevant_rl(rep, o);
+    CHECK(r1.relevant == sorted_pair(task.a, task.b));
+    CHECK(r1.cost == rep.mean_cost(r1.relevant));
+    CHECK(r1.n_reproductions <= 10LL * P * 2);
+    // Bit for bit the same search from the same seed.
+    CHECK(r1.chosen_history == r2.chosen_history);
+    CHECK(r1.demo_history == r2.demo_history);
+    CHECK(r1.cost_history == r2.cost_history);
+    CHECK(r1.subsets == r2.subsets);
+    CHECK(r1.policy == r2.policy);
+    // Every recorded group cost is that reproduction's, and the counts add up.
+    long long count = static_cast<long long>(r1.cost_history.size());
+    for (size_t j = 0; j < r1.cost_history.size(); ++j)
+      CHECK(r1.cost_history[j] == rep.cost(r1.demo_history[j], r1.chosen_history[j]));
+    for (size_t j = 0; j < r1.subsets.size(); ++j) CHECK(r1.subset_costs[j] == rep.mean_cost(r1.subsets[j]));
+    count += static_cast<long long>(r1.subsets.size()) * rep.n_demos();
+    CHECK(r1.n_reproductions == count);
+    for (Eigen::Index c = 0; c < r1.policy_history.cols(); ++c)
+      CHECK(r1.policy_history.col(c).sum() == Approx(1.0).epsilon(1e-12));
+    if (P == 5) {
+      // M C(5, 2) = 50 <= 100: the budget affords the exact search at once.
+      CHECK(r1.cost_history.empty());
+      CHECK(r1.subsets.size() == 10u);
+    } else {
+      CHECK(!r1.cost_history.empty());
+      o.random_state = 8;
+      CHECK(search_relevant_rl(rep, o).chosen_history != r1.chosen_history);
+    }
+  }
+}
+
+TEST_CASE("elimination: each stage keeps the frames of lowest mean group cost") {
+  const Task task = make_task(30, 4, 17, 4, 77);
+  const SubsetReproducer rep(fitted(task), task.demos);
+  RelevanceOptions o;
+  o.random_state = 1;
+  const RelevanceResult r = search_relevant_rl(rep, o);
+  CHECK(r.relevant == sorted_pair(4, 17));
+  // Budget 10 P 2 = 600; exact stage over n_final = 12 survivors (M C(12, 2) = 264 <= 300 < M C(13, 2));
+  // halving stages 30 -> 15 -> 12 share (600 - 264) / 2 = 168, so stage one is 168 / 15 = 11
+  // rounds of 15 groups.
+  const size_t j = 11 * 15;
+  REQUIRE(r.chosen_history.size() > j);
+  const Eigen::VectorXd& after = r.policy_history.col(1);
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(30), count = Eigen::VectorXd::Zero(30);
+  for (size_t i = 0; i < j; ++i) {
+    for (int f : r.chosen_history[i]) {
+      sum(f) += r.cost_history[i];
+      count(f) += 1;
+    }
+    // One demonstration per round.
+    CHECK(r.demo_history[i] == r.demo_history[i - i % 15]);
+  }
+  for (size_t i = j; i < r.chosen_history.size(); ++i)
+    for (int f : r.chosen_history[i]) CHECK(after(f) > 0);
+  const Eigen::VectorXd score = sum.cwiseQuotient(count);
+  double worst_kept = -1.0, best_dropped = std::numeric_limits<double>::infinity();
+  for (int f = 0; f < 30; ++f) {
+    CHECK(count(f) == 11);  // every frame once a round
+    if (after(f) > 0) worst_kept = std::max(worst_kept, score(f));
+    else best_dropped = std::min(best_dropped, score(f));
+  }
+  CHECK(worst_kept <= best_dropped);
+  CHECK((after.array() > 0).count() == 15);
+}
+
+TEST_CASE("elimination finds three frames too") {
+  // Frames 2 and 9 carry the path; a third (frame 6) pulls its middle.
+  Task task = make_task(14, 2, 9, 5, 5);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (auto& d : task.demos) {
+    const Frame c = Frame::planar(u(rng), u(rng), 3.0 * u(rng));
+    d.frames[6] = c;
+    for (Eigen::Index t = 0; t < d.path.cols(); ++t) {
+      const double s = (t + 1.0) / d.path.cols(), bump = std::sin(M_PI * s);
+      d.path.block<2, 1>(1, t) = (1 - bump) * d.path.block<2, 1>(1, t) + bump * (c.A() * Eigen::Vector2d(0.3, 0.0) + c.b());
+    }
+  }
+  const SubsetReproducer rep(fitted(task), task.demos);
+  RelevanceOptions o;
+  o.n_relevant = 3;
+  const RelevanceResult ex = search_relevant_exhaustive(rep, 3);
+  const RelevanceResult r = search_relevant_rl(rep, o);
+  // The bump frame is one of the three; elimination agrees with the exhaustive answer.
+  CHECK(std::count(ex.relevant.begin(), ex.relevant.end(), 6) == 1);
+  CHECK(r.relevant == ex.relevant);
+  CHECK(r.cost == ex.cost);
+  CHECK(r.n_reproductions <= 10LL * 14 * 3);
 }
 
 TEST_CASE("subset reproduction: all frames equal TPGMM::reproduce, one frame is that frame's GMR") {

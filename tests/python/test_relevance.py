@@ -55,7 +55,7 @@ def numpy_subset(model, demo, subset):
 
 def test_rl_finds_the_true_frames_and_agrees_with_exhaustive(five_frames):
     model, demos, truth = five_frames
-    rl = genlfd.RelevantFrameSearch(2, random_state=0).fit(model, demos)
+    rl = genlfd.RelevantFrameSearch(2, update="original", random_state=0).fit(model, demos)
     ex = genlfd.RelevantFrameSearch(2, method="exhaustive").fit(model, demos)
     assert rl.relevant_.tolist() == truth
     assert ex.relevant_.tolist() == truth
@@ -155,6 +155,45 @@ def test_policy_is_a_distribution_and_seeded(five_frames):
         np.testing.assert_array_equal(a.demo_history_, b.demo_history_)
         assert not np.array_equal(a.delta_history_, c.delta_history_)
         assert set(a.demo_history_.tolist()) <= set(range(5))
+
+
+def test_elimination_is_the_default_and_repeats_exactly():
+    # 24 frames: the budget 10 P 2 = 480 cannot afford the exact search (5 C(24, 2) = 1380).
+    model, demos, truth = _distractor_task(24, seed=3)
+    rep = genlfd.SubsetReproducer(model, demos)
+    a = genlfd.RelevantFrameSearch(2, random_state=11).fit(None, reproducer=rep)
+    b = genlfd.RelevantFrameSearch(2, update="elimination", random_state=11).fit(model, demos)
+    c = genlfd.RelevantFrameSearch(2, random_state=12).fit(None, reproducer=rep)
+    assert genlfd.RelevantFrameSearch().update == "elimination"
+    assert a.relevant_.tolist() == truth and c.relevant_.tolist() == truth
+    for name in ("chosen_history_", "demo_history_", "cost_history_", "subsets_", "subset_costs_", "policy_"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert not np.array_equal(a.chosen_history_, c.chosen_history_)
+    assert a.n_reproductions_ <= 480
+    assert a.n_reproductions_ == len(a.cost_history_) + 5 * len(a.subsets_)
+    assert a.cost_ == pytest.approx(rep.mean_cost(truth), rel=1e-12)
+    # Rebuild the first stage in numpy: every frame once per round, scores are mean group costs,
+    # and the survivors are the frames of lowest score. Budget: the exact stage takes the largest n
+    # with 5 C(n, 2) <= 480 / 2, n = 10 (225 reproductions); stages 24 -> 12 -> 10 share
+    # (480 - 225) // 2 = 127, so stage one is 127 // 12 = 10 rounds of 12 groups.
+    n = 10 * 12
+    groups, costs = a.chosen_history_[:n], a.cost_history_[:n]
+    np.testing.assert_array_equal(np.bincount(groups.ravel(), minlength=24), np.full(24, 10))
+    for j in range(n):
+        assert costs[j] == rep.cost(int(a.demo_history_[j]), groups[j].tolist())
+    score = np.array([costs[(groups == f).any(axis=1)].mean() for f in range(24)])
+    kept = np.flatnonzero(a.policy_history_[1] > 0)
+    assert len(kept) == 12 and set(kept) == set(np.argsort(score, kind="stable")[:12])
+    assert set(truth) <= set(kept)
+
+
+def _distractor_task(n_frames, seed):
+    task = make_two_frame_task("OF-OF", n_demos=5, n_distractors=n_frames - 2, random_state=seed)
+    order = np.random.default_rng([seed, 1]).permutation(n_frames)
+    demos = [make_demonstration(p, A[order], b[order])
+             for p, A, b in zip(task.paths, task.frame_matrices, task.frame_origins)]
+    truth = sorted(int(np.flatnonzero(order == f)[0]) for f in (0, 1))
+    return genlfd.TPGMM(4).fit(demos, layout=task.layout), demos, truth
 
 
 def test_errors(five_frames, extra_dims):

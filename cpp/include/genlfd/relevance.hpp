@@ -74,10 +74,16 @@ private:
 };
 
 enum class RelevanceUpdate {
-  Original,  ///< per chosen frame: the mean of r * Delta over the iterations that chose it
-  Thesis,    ///< every frame: the sum of r * Delta over the period (the thesis text)
+  Original,     ///< per chosen frame: the mean of r * Delta over the iterations that chose it
+  Thesis,       ///< every frame: the sum of r * Delta over the period (the thesis text)
+  /// Successive elimination (a bandit rule, the default): rounds that try every surviving frame
+  /// once, in random groups of nbRelev on one demonstration; a frame's score is the mean cost of
+  /// the groups it was in; the better half survives each stage; the last few survivors are
+  /// searched exactly (every subset, cost averaged over all demonstrations). No perturbation,
+  /// no policy to starve: every frame is tried equally often until it is eliminated.
+  Elimination,
 };
-std::string to_string(RelevanceUpdate u);                          ///< "original" | "thesis"
+std::string to_string(RelevanceUpdate u);                          ///< "original" | "thesis" | "elimination"
 RelevanceUpdate relevance_update_from_string(const std::string& s);  ///< @throws InvalidInput
 
 /// Hyper-parameters of the RL search, defaults of GENLFD.md section 8.
@@ -85,9 +91,13 @@ struct RelevanceOptions {
   int n_relevant = 2;           ///< nbRelev
   double exploration = 0.05;    ///< scale of the perturbation Delta = exploration (rand - policy)
   double reward_slope = 5.0;    ///< r = sigmoid(-reward_slope * normalised cost)
-  int n_iter = 0;               ///< 0: 10 P nbRelev
-  int period = 0;               ///< iterations per policy update; 0: P
-  RelevanceUpdate update = RelevanceUpdate::Original;
+  /// Budget in reproductions (one demonstration reproduced with one subset); 0: 10 P nbRelev.
+  /// Original/thesis: one reproduction per iteration. Elimination: the stages' reproductions plus
+  /// M per subset of the exact stage, never more than the budget (except the exact stage's
+  /// minimum, M C(nbRelev, nbRelev) = M, when the budget is smaller still).
+  int n_iter = 0;
+  int period = 0;               ///< original/thesis: iterations per policy update; 0: P
+  RelevanceUpdate update = RelevanceUpdate::Elimination;
   std::uint64_t random_state = 0;  ///< seeds std::mt19937_64
 
   /// @throws InvalidInput naming the first out-of-range option (n_relevant is checked against P
@@ -101,13 +111,21 @@ struct RelevanceResult {
   Eigen::VectorXd policy;        ///< (P) final probRelev (RL), importance score, or for the
                                  ///< exhaustive search the best subset cost containing each frame
   double cost = 0.0;             ///< mean training cost of `relevant`, metres
+  long long n_reproductions = 0; ///< demonstrations reproduced by the search (its budget used)
   // RL only, one entry per iteration:
   std::vector<double> cost_history;           ///< cost of the iteration's subset, metres
   std::vector<std::vector<int>> chosen_history;  ///< the iteration's subset (ascending)
   std::vector<int> demo_history;              ///< the demonstration it reproduced
   Eigen::MatrixXd delta_history;              ///< (P x n_iter): the iteration's perturbation
-  Eigen::MatrixXd policy_history;             ///< (P x n_updates + 1): policy before/after updates
-  // Exhaustive only, one entry per subset in lexicographic order:
+                                              ///< (P x 0 for elimination, which has none)
+  Eigen::MatrixXd policy_history;             ///< (P x n_updates + 1): policy before/after updates;
+                                              ///< elimination: uniform over each stage's survivors,
+                                              ///< then 1/nbRelev on the answer
+  /// Elimination: each frame's score (mean cost of the groups it was tried in, metres) when it
+  /// was eliminated or, for the last survivors, after the last stage; NaN if never tried.
+  Eigen::VectorXd frame_scores;
+  // Exhaustive (and elimination's exact stage over its survivors), one entry per subset in
+  // lexicographic order:
   std::vector<std::vector<int>> subsets;
   std::vector<double> subset_costs;
 };
@@ -115,7 +133,8 @@ struct RelevanceResult {
 /// Number of subsets of size k among n, saturating at UINT64_MAX.
 std::uint64_t n_subsets(int n, int k);
 
-/// The original's RL search (GENLFD.md section 8). Seeded: the same options give the same result.
+/// The RL search (GENLFD.md section 8) with options.update: the original's or the thesis's policy
+/// update, or successive elimination (the default). Seeded: the same options give the same result.
 /// @throws NotFittedError, InvalidInput (n_relevant < 1 or > P, bad demonstrations)
 RelevanceResult search_relevant_rl(const TPGMM& model, const std::vector<Demonstration>& demos,
                                    const RelevanceOptions& options = {});

@@ -34,7 +34,9 @@ def _case(P: int, repeats: int) -> dict:
     demos, layout, _ = make_run(P, 1000 * P)
     model = genlfd.TPGMM(4).fit(demos, layout=layout)
     rep = genlfd.SubsetReproducer(model, demos)
-    search = genlfd.RelevantFrameSearch(2, random_state=0)
+    # The cache is measured on the original rule's iterations (one reproduction each); the default
+    # rule (elimination) is timed beside it.
+    search = genlfd.RelevantFrameSearch(2, update="original", random_state=0)
     found = search.fit(None, reproducer=rep)
     chosen, which = found.chosen_history_.tolist(), found.demo_history_.tolist()
     paths = [np.asarray(d.path) for d in demos]
@@ -54,6 +56,7 @@ def _case(P: int, repeats: int) -> dict:
         "reproducer_ms": median_ms(lambda: genlfd.SubsetReproducer(model, demos), repeats),
         "rl_ms": median_ms(lambda: search.fit(None, reproducer=rep), repeats),
         "rl_uncached_ms": median_ms(uncached, repeats),
+        "elimination_ms": median_ms(lambda: genlfd.RelevantFrameSearch(2, random_state=0).fit(None, reproducer=rep), repeats),
         "exhaustive_ms": median_ms(lambda: genlfd.RelevantFrameSearch(2, method="exhaustive").fit(None, reproducer=rep), repeats),
         "importance_ms": median_ms(lambda: genlfd.RelevantFrameSearch(2, method="importance").fit(None, reproducer=rep), repeats),
     }
@@ -69,8 +72,9 @@ def run(args) -> dict:
         r["rl_cache_speedup"] = r["rl_uncached_ms"] / (r["rl_ms"] + r["reproducer_ms"])
     print(f"Relevant-frame searches, nbRelev = 2, M = 5, T = 200 (medians of {args.repeats} runs, ms)")
     print(format_table(
-        ["P", "iterations", "reproducer", "rl", "rl uncached", "speed-up (incl. reproducer)", "exhaustive", "importance"],
+        ["P", "iterations", "reproducer", "rl (original rule)", "rl uncached", "speed-up (incl. reproducer)",
+         "rl (elimination)", "exhaustive", "importance"],
         [[r["P"], r["iterations"], r["reproducer_ms"], r["rl_ms"], r["rl_uncached_ms"], r["rl_cache_speedup"],
-          r["exhaustive_ms"], r["importance_ms"]] for r in rows]))
+          r["elimination_ms"], r["exhaustive_ms"], r["importance_ms"]] for r in rows]))
     return {"rows": rows, "rl_p35_ms": rows[-1]["rl_ms"] + rows[-1]["reproducer_ms"],
             "rl_cache_speedup_p35": rows[-1]["rl_cache_speedup"], "repeats": args.repeats}

@@ -8,7 +8,8 @@ order is shuffled per run, so the true frames sit anywhere among the P (a search
 indices gains nothing). One TP-GMM (K = 4, unsmoothed) is fitted on all P frames per run; one
 :class:`genlfd.SubsetReproducer` then serves five searches on the same run:
 
-- ``rl``: the RL search with the original code's update rule (the default);
+- ``rl``: the RL search with its default rule (successive elimination, docs/relevance.md);
+- ``original_rule``: the same search with the original code's update rule (the default before);
 - ``thesis_rule``: the same search with the thesis text's update rule;
 - ``exhaustive``: every pair, ranked by the mean training cost (the reference answer);
 - ``importance``: the two largest importance scores of Alizadeh et al.;
@@ -28,11 +29,12 @@ import numpy as np
 
 DESCRIPTION = "relevant-frame search: success at finding the 2 true frames among P (thesis Table 3.2)"
 
-FRAME_COUNTS = (5, 10, 15, 20, 25, 30, 35)
+FRAME_COUNTS = (5, 10, 15, 20, 25, 30, 35, 50, 100)
 PUBLISHED = "0.85-1.00"
 AUTO_MAX_SUBSETS = 1500
 METHODS = {
-    "rl": dict(method="rl", update="original"),
+    "rl": dict(method="rl"),
+    "original_rule": dict(method="rl", update="original"),
     "thesis_rule": dict(method="rl", update="thesis"),
     "exhaustive": dict(method="exhaustive"),
     "importance": dict(method="importance"),
@@ -44,7 +46,7 @@ def add_arguments(parser) -> None:
 
     parser.add_argument("--runs", type=int, default=20, help="runs per P (default 20, as the thesis)")
     parser.add_argument("--frames", type=int, nargs="+", default=list(FRAME_COUNTS), metavar="P",
-                        help="lead-frame counts P (default 5 10 ... 35)")
+                        help="lead-frame counts P (default 5 10 ... 35 50 100)")
     parser.add_argument("--seed", type=seed, default=0, help="base seed of the set-ups and searches")
 
 
@@ -83,6 +85,7 @@ def run_one(n_frames: int, seed: int) -> dict:
         s = genlfd.RelevantFrameSearch(2, random_state=seed, **kwargs).fit(None, reproducer=rep)
         out[name] = s.relevant_.tolist() == truth
         out[name + "_cost"] = s.cost_
+        out[name + "_reproductions"] = s.n_reproductions_
     choice = genlfd.choose_n_relevant(rep, 3, max_subsets=AUTO_MAX_SUBSETS, random_state=seed)
     out["auto"] = choice.n_relevant == 2 and list(choice.relevant) == truth
     out["auto_k"] = choice.n_relevant
@@ -105,6 +108,9 @@ def run(args) -> dict:
         row = {"P": P, "runs": args.runs}
         for name in [*METHODS, "auto"]:
             row[name + "_success"] = float(np.mean([r[name] for r in runs]))
+        row["budget"] = 10 * P * 2  # today's RL budget, 10 P nbRelev reproductions
+        for name in ("rl", "original_rule", "exhaustive"):
+            row[name + "_reproductions"] = int(max(r[name + "_reproductions"] for r in runs))
         row["rl_cost_mm"] = 1e3 * float(np.median([r["rl_cost"] for r in runs]))
         row["truth_cost_mm"] = 1e3 * float(np.median([r["truth_cost"] for r in runs]))
         row["fit_s"] = float(np.median([r["fit_s"] for r in runs]))
@@ -112,13 +118,20 @@ def run(args) -> dict:
         rows.append(row)
     total = time.perf_counter() - start
 
-    columns = ["P", "runs", "rl", "thesis rule", "exhaustive", "importance", "auto k", "published",
-               "rl cost mm", "true-pair cost mm", "fit s", "searches ms"]
+    columns = ["P", "runs", "rl", "original rule", "thesis rule", "exhaustive", "importance", "auto k",
+               "published", "rl repro", "10 P k", "exh. repro", "rl cost mm", "true-pair cost mm", "fit s",
+               "searches ms"]
     print("Finding the 2 true frames among P lead frames (success rate, 0-1; thesis Table 3.2)")
-    print(format_table(columns, [[r["P"], r["runs"], r["rl_success"], r["thesis_rule_success"],
-                                  r["exhaustive_success"], r["importance_success"], r["auto_success"], PUBLISHED,
-                                  r["rl_cost_mm"], r["truth_cost_mm"], r["fit_s"], r["search_ms"]]
+    print(format_table(columns, [[r["P"], r["runs"], r["rl_success"], r["original_rule_success"],
+                                  r["thesis_rule_success"], r["exhaustive_success"], r["importance_success"],
+                                  r["auto_success"], PUBLISHED, r["rl_reproductions"], r["budget"],
+                                  r["exhaustive_reproductions"], r["rl_cost_mm"], r["truth_cost_mm"], r["fit_s"],
+                                  r["search_ms"]]
                                  for r in rows]))
+    print("rl: the default rule (successive elimination); original / thesis rule: the policy updates of "
+          "GENLFD.md section 8")
+    print("rl repro / exh. repro: most demonstrations reproduced by one search over the runs; 10 P k: the "
+          "original's budget")
     print("auto k: choose_n_relevant over k = 1..3 found k = 2 and the true pair")
     print("costs: median over runs of the mean training x-y error of the chosen pair / the true pair; "
           "fit s and search ms: medians per run")
@@ -126,6 +139,9 @@ def run(args) -> dict:
     return {
         "rows": rows,
         "min_rl_success": min(r["rl_success"] for r in rows),
+        "min_original_rule_success": min(r["original_rule_success"] for r in rows),
+        "min_thesis_rule_success": min(r["thesis_rule_success"] for r in rows),
+        "max_rl_budget_fraction": max(r["rl_reproductions"] / r["budget"] for r in rows),
         "min_exhaustive_success": min(r["exhaustive_success"] for r in rows),
         "min_auto_success": min(r["auto_success"] for r in rows),
         "published_success_range": [0.85, 1.0],
