@@ -54,6 +54,7 @@ add_library(genlfd STATIC
   cpp/src/relevance_subset.cpp
   # orientation-less frames and rings
   cpp/src/olf.cpp
+  cpp/src/olf_likelihood.cpp
   cpp/src/anchor.cpp
   cpp/src/ring_geometry.cpp
   cpp/src/ring_model.cpp

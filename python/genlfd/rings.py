@@ -289,9 +289,18 @@ class RingTPGMM(Params):
         return self
 
 
+OLF_CRITERIA = ("thesis", "likelihood")
+
+
 def identify_olf(tpgmm: TPGMM, demonstrations, *, eigen_ratio: float = _R["eigen_ratio"],
-                 angle: float = _R["angle"], coverage: float = _R["coverage"]):
-    """Run the three OLF criteria (GENLFD.md section 5) on an already fitted TP-GMM.
+                 angle: float = _R["angle"], coverage: float = _R["coverage"], criterion: str = "thesis"):
+    """Classify the frames of an already fitted TP-GMM as oriented or orientation-less.
+
+    ``criterion="thesis"``: the three component criteria of GENLFD.md section 5.
+    ``criterion="likelihood"``: the held-out likelihood test of docs/rings.md (issue 9): a frame is
+    oriented when, on a component window it is mostly in charge of, its own axes predict each
+    held-out demonstration's local positions better than both world axes (orientation removed)
+    and a ring (radius only); the thresholds below are not used.
 
     Parameters
     ----------
@@ -301,18 +310,26 @@ def identify_olf(tpgmm: TPGMM, demonstrations, *, eigen_ratio: float = _R["eigen
     demonstrations : sequence of Demonstration
         The training demonstrations.
     eigen_ratio, angle, coverage : float
-        Thresholds, as in :class:`RingTPGMM`.
+        Thresholds of the thesis criteria, as in :class:`RingTPGMM`.
+    criterion : {"thesis", "likelihood"}, default "thesis"
 
     Returns
     -------
     flags : ndarray of bool, shape (P,)
         True for an orientation-less frame.
     diagnostics : list of dict
-        As :attr:`RingTPGMM.olf_diagnostics_`.
+        Thesis: as :attr:`RingTPGMM.olf_diagnostics_`. Likelihood: per frame ``olf``,
+        ``rotates``, ``noise`` (metres) and ``components``, one dict per component with ``gain``
+        (nats), ``share`` (0-1) and ``oriented``.
     """
+    if criterion not in OLF_CRITERIA:
+        raise InvalidInput(f"criterion: expected one of {OLF_CRITERIA}, got {criterion!r}")
     demos = _as_demonstrations(demonstrations)
     core = tpgmm._fitted("identify_olf")
     gamma = core.responsibilities(demos, None)
+    if criterion == "likelihood":
+        diag = _genlfd.identify_olf_likelihood(core, demos, gamma)
+        return np.array([d["olf"] for d in diag], dtype=bool), diag
     diag = _genlfd.identify_olf(core, gamma, [d.n_steps for d in demos], float(eigen_ratio), float(angle),
                                 float(coverage))
     return np.array([d["olf"] for d in diag], dtype=bool), diag

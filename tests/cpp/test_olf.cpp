@@ -4,7 +4,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <Eigen/Geometry>
 #include <cmath>
+#include <random>
 
 using namespace genlfd;
 
@@ -108,4 +110,80 @@ TEST_CASE("overrides replace verdicts, a nonexistent frame is an error", "[olf]"
   CHECK_THROWS_WITH(olf_flags(d, {{3, true}}), Catch::Contains("frame 3"));
   CHECK_THROWS_AS(identify_olf(one_component(cov(0.01, 0.05, 0.0)), Eigen::MatrixXd::Ones(7, 1), kLengths),
                   InvalidInput);
+}
+
+namespace {
+// Five demonstrations of one planar frame whose angle differs per demonstration; the local path is
+// the curve X(s) = (0.05 + 0.5 s, 0.1 s^2), put into the world by `placement(m)` (a rotation), plus
+// 3 mm of seeded noise.
+std::vector<Demonstration> one_frame_demos(const std::vector<double>& frame_angle, const std::vector<double>& placement) {
+  std::mt19937 rng(17);
+  std::normal_distribution<double> noise(0.0, 0.003);
+  const int T = 40;
+  std::vector<Demonstration> demos;
+  for (size_t m = 0; m < frame_angle.size(); ++m) {
+    const Frame f = Frame::planar(0.1 * m, -0.05 * m, frame_angle[m]);
+    const Eigen::Matrix2d R = Eigen::Rotation2Dd(placement[m]).toRotationMatrix();
+    Eigen::MatrixXd path(3, T);
+    for (int t = 0; t < T; ++t) {
+      const double s = (t + 1.0) / T;
+      path(0, t) = 2.0 * s;
+      path.block<2, 1>(1, t) = R * Eigen::Vector2d(0.05 + 0.5 * s, 0.1 * s * s) + f.b() +
+                               Eigen::Vector2d(noise(rng), noise(rng));
+    }
+    demos.emplace_back(path, std::vector<Frame>{f});
+  }
+  return demos;
+}
+const std::vector<double> kAngles{-0.8, -0.4, 0.0, 0.4, 0.8};
+const Eigen::MatrixXd kOne = Eigen::MatrixXd::Ones(5 * 40, 1);  // one component over the whole path
+}  // namespace
+
+TEST_CASE("likelihood criterion: a path that turns with the frame makes it oriented", "[olf]") {
+  // The path is placed by the frame's own rotation: local positions are the same in every demo.
+  const auto ev = identify_olf_likelihood(one_component(cov(0.01, 0.05, 0.0)), one_frame_demos(kAngles, kAngles), kOne);
+  REQUIRE(ev.size() == 1);
+  CHECK(ev[0].rotates);
+  CHECK(ev[0].noise == Approx(0.003).epsilon(0.3));  // the noise scale is found from the data
+  CHECK(ev[0].share[0] == Approx(1.0));
+  CHECK(ev[0].gain[0] > 0.0);
+  CHECK_FALSE(ev[0].olf);
+}
+
+TEST_CASE("likelihood criterion: a path fixed in the world while the frame turns is orientation-less", "[olf]") {
+  // Same frames, but the path keeps one world direction (0.3 rad): it does not turn with the frame.
+  const auto ev = identify_olf_likelihood(one_component(cov(0.01, 0.05, 0.0)),
+                                          one_frame_demos(kAngles, std::vector<double>(5, 0.3)), kOne);
+  CHECK(ev[0].rotates);
+  CHECK(ev[0].gain[0] < 0.0);
+  CHECK(ev[0].olf);
+}
+
+TEST_CASE("likelihood criterion: a path arriving from every side is orientation-less", "[olf]") {
+  // Placement angles spread round the circle, unrelated to the frame's: only the radius repeats.
+  const auto ev = identify_olf_likelihood(one_component(cov(0.01, 0.05, 0.0)),
+                                          one_frame_demos(kAngles, {0.4, 1.657, 2.913, 4.170, 5.427}), kOne);
+  CHECK(ev[0].gain[0] < 0.0);
+  CHECK(ev[0].olf);
+}
+
+TEST_CASE("likelihood criterion: a frame that never turns is oriented when its axes carry the path", "[olf]") {
+  // Orientation cannot be told from world axes here; the oriented model still beats the ring.
+  const std::vector<double> fixed(5, 0.5);
+  const auto ev = identify_olf_likelihood(one_component(cov(0.01, 0.05, 0.0)), one_frame_demos(fixed, fixed), kOne);
+  CHECK_FALSE(ev[0].rotates);
+  CHECK_FALSE(ev[0].olf);
+}
+
+TEST_CASE("likelihood criterion: bad input gets typed errors", "[olf]") {
+  const TPGMM model = one_component(cov(0.01, 0.05, 0.0));
+  auto demos = one_frame_demos(kAngles, kAngles);
+  CHECK_THROWS_AS(identify_olf_likelihood(model, {demos[0]}, Eigen::MatrixXd::Ones(40, 1)), InvalidInput);
+  CHECK_THROWS_AS(identify_olf_likelihood(model, demos, Eigen::MatrixXd::Ones(10, 1)), InvalidInput);
+  demos[2].path = demos[2].path.leftCols(30).eval();
+  CHECK_THROWS_AS(identify_olf_likelihood(model, demos, Eigen::MatrixXd::Ones(190, 1)), InvalidInput);
+  CHECK_THROWS_AS(identify_olf_likelihood(TPGMM(), demos, kOne), NotFittedError);
+  CHECK(olf_criterion_from_string("likelihood") == OLFCriterion::Likelihood);
+  CHECK(to_string(OLFCriterion::Thesis) == "thesis");
+  CHECK_THROWS_AS(olf_criterion_from_string("vote"), InvalidInput);
 }

@@ -9,9 +9,11 @@ from genlfd.experiments import olf_identifier, ring_vs_plain
 def test_olf_identifier_contract(capsys):
     out = olf_identifier.run(argparse.Namespace(seeds=1, angle_range=None, thesis_data=None))
     cells = out["cells"]
-    assert len(cells) == 2 * 3 * 4 * 2
-    assert {tuple(sorted(c)) for c in cells} == {("K", "L", "M", "f1", "smoothing")}
-    assert out["min_f1_with_smoothing"] == min(c["f1"] for c in cells if c["smoothing"])
+    assert len(cells) == 2 * 3 * 4 * 2 * 2  # K x M x L x smoothing x criterion
+    assert {tuple(sorted(c)) for c in cells} == {("K", "L", "M", "criterion", "f1", "fn", "fp", "smoothing")}
+    assert out["min_f1_with_smoothing"] == min(c["f1"] for c in cells
+                                               if c["smoothing"] and c["criterion"] == "likelihood")
+    assert out["min_f1_thesis_criteria"] == min(c["f1"] for c in cells if c["smoothing"] and c["criterion"] == "thesis")
     assert all(0.0 <= c["f1"] <= 1.0 for c in cells)
     json.dumps(out, allow_nan=False)
     assert "thesis 4.1" in capsys.readouterr().out

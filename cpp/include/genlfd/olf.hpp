@@ -10,8 +10,10 @@
 #include <Eigen/Core>
 
 #include <map>
+#include <string>
 #include <vector>
 
+#include "genlfd/demonstration.hpp"
 #include "genlfd/tpgmm.hpp"
 
 namespace genlfd {
@@ -54,5 +56,47 @@ std::vector<FrameDiagnostics> identify_olf(const TPGMM& model, const Eigen::Matr
 /// @param overrides frame index -> flag; @throws InvalidInput if an index names no frame
 std::vector<bool> olf_flags(const std::vector<FrameDiagnostics>& diagnostics,
                             const std::map<int, bool>& overrides = {});
+
+/// Which OLF criterion classifies.
+enum class OLFCriterion {
+  Thesis,      ///< the three component criteria of GENLFD.md section 5 (identify_olf)
+  Likelihood,  ///< held-out likelihood: do the local positions turn with the frame (identify_olf_likelihood)
+};
+std::string to_string(OLFCriterion c);                      ///< "thesis" | "likelihood"
+OLFCriterion olf_criterion_from_string(const std::string& s);  ///< @throws InvalidInput
+
+/// The held-out likelihood criterion's evidence for one frame.
+struct FrameEvidence {
+  bool olf = true;       ///< the verdict
+  bool rotates = false;  ///< the frame's rotation differs between demonstrations (else the
+                         ///< orientation-removed model is the local one and is not compared)
+  double noise = 0.0;    ///< the noise scale used as the covariance floor, local units (metres)
+  /// Per component k of the classifying fit: G_k, the held-out log-likelihood gain of the oriented
+  /// model over the best orientation-free one on the component's time window (nats), and the
+  /// share of that window the frame is in charge of (0-1).
+  std::vector<double> gain, share;
+};
+
+/// Orientation-less frames by held-out likelihood across demonstrations (issue 9; an
+/// alternative to the thesis's criteria). For frame p, at every time step t and for every
+/// demonstration m held out in turn, the other demonstrations' positions at the same t predict
+/// m's (Student-t posterior predictive of a Gaussian, normal-inverse-Wishart prior whose mean
+/// covariance is noise^2 I, noise from the second differences of the local paths) under three
+/// models: (a) **oriented**, the local positions A_m^-1 (x - b_m); (b) **orientation removed**,
+/// (x - b_m) / s_m in world axes (s_m = sqrt|det A_m|), compared only if the frame's rotation
+/// varies between demonstrations; (c) **ring**, the radius |local| predicted the same way (1-D)
+/// with a uniform angle. Summing over m gives L_a(t), L_b(t), L_c(t) and the gain
+/// g_p(t) = L_a - max(L_b, L_c). A frame is *in charge* of t by a softmax over frames of its best
+/// model's L (w_p(t)); the classifying fit's mean responsibilities gbar_k(t) cut the path into
+/// component windows. Frame p is an OF iff some component k with share
+/// sum_t gbar_k w_p / sum_t gbar_k >= 1/2 (the frame holds most of the window) has
+/// G_k = sum_t gbar_k(t) w_p(t) g_p(t) > 0: somewhere the frame is in charge of, its orientation
+/// predicts held-out demonstrations better than ignoring it. Else OLF. Frames with other than
+/// two spatial dimensions are OF (as identify_olf).
+/// @param demos training demonstrations, all with the same number of steps T, M >= 2
+/// @param responsibilities (M T x K) of the classifying fit, demonstration-major
+/// @throws InvalidInput (fewer than 2 demonstrations, unequal lengths, sizes), NotFittedError
+std::vector<FrameEvidence> identify_olf_likelihood(const TPGMM& model, const std::vector<Demonstration>& demos,
+                                                   const Eigen::MatrixXd& responsibilities);
 
 }  // namespace genlfd
