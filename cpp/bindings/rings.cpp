@@ -166,11 +166,11 @@ void bind_rings(py::module_& m) {
     return diagnostics_list(identify_olf(model, gamma, demo_lengths, o));
   }, py::arg("model"), py::arg("responsibilities"), py::arg("demo_lengths"), py::arg("eigen_ratio") = kRing.olf.eigen_ratio,
      py::arg("angle") = kRing.olf.angle, py::arg("coverage") = kRing.olf.coverage);
-  m.def("identify_olf_likelihood", [](const TPGMM& model, py::handle demos, py::handle responsibilities) {
+  m.def("identify_olf_likelihood", [](const TPGMM& model, py::handle demos, py::handle responsibilities, int windows) {
     CArray g = as_array(responsibilities, "responsibilities");
     check_shape(g, "responsibilities", {-1, model.n_components()}, "(N, K)");
     const Eigen::MatrixXd gamma = matrix_from_rows(g);
-    const auto ev = identify_olf_likelihood(model, demos_of(demos, "demonstrations"), gamma);
+    const auto ev = identify_olf_likelihood(model, demos_of(demos, "demonstrations"), gamma, windows);
     py::list out;
     for (const FrameEvidence& f : ev) {
       py::list comps;
@@ -178,18 +178,19 @@ void bind_rings(py::module_& m) {
         py::dict d;
         d["gain"] = f.gain[k];
         d["share"] = f.share[k];
-        d["oriented"] = f.share[k] >= 0.5 && f.gain[k] > 0.0;
+        d["oriented"] = f.share[k] >= 0.5 && f.gain[k] > f.threshold;
         comps.append(d);
       }
       py::dict fd;
       fd["olf"] = f.olf;
       fd["rotates"] = f.rotates;
       fd["noise"] = f.noise;
+      fd["threshold"] = f.threshold;
       fd["components"] = comps;
       out.append(fd);
     }
     return out;
-  }, py::arg("model"), py::arg("demonstrations"), py::arg("responsibilities"),
+  }, py::arg("model"), py::arg("demonstrations"), py::arg("responsibilities"), py::arg("windows") = 0,
      "Held-out likelihood OLF criterion (olf.hpp identify_olf_likelihood): one dict per frame.");
 
   py::class_<RingTPGMM>(m, "RingTPGMMCore", "C++ ring TP-GMM; use genlfd.RingTPGMM.")

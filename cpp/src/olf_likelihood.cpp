@@ -113,7 +113,7 @@ OLFCriterion olf_criterion_from_string(const std::string& s) {
 }
 
 std::vector<FrameEvidence> identify_olf_likelihood(const TPGMM& model, const std::vector<Demonstration>& demos,
-                                                   const Eigen::MatrixXd& gamma) {
+                                                   const Eigen::MatrixXd& gamma, int windows) {
   if (!model.fitted()) throw NotFittedError("OLF likelihood criterion: the model is not fitted yet");
   const int M = static_cast<int>(demos.size()), P = model.n_frames(), K = model.n_components();
   if (M < 2) throw InvalidInput("OLF likelihood criterion: needs at least 2 demonstrations (one is held out), got " +
@@ -134,6 +134,9 @@ std::vector<FrameEvidence> identify_olf_likelihood(const TPGMM& model, const std
     throw InvalidInput("OLF likelihood criterion: responsibilities must be (" + std::to_string(M * T) + " x " +
                        std::to_string(K) + "), got (" + std::to_string(gamma.rows()) + " x " +
                        std::to_string(gamma.cols()) + ")");
+  if (windows < 0 || windows > T || (windows & (windows - 1)) != 0)
+    throw InvalidInput("OLF likelihood criterion: windows must be 0 (the fit's components) or a power of 2 up to "
+                       "the number of steps (" + std::to_string(T) + "), got " + std::to_string(windows));
   std::vector<FrameEvidence> out(P);
   if (layout.n_spatial() != 2) {
     for (auto& f : out) {
@@ -170,6 +173,8 @@ std::vector<FrameEvidence> identify_olf_likelihood(const TPGMM& model, const std
     const double floor2 = ev.noise * ev.noise;
     L_oriented.row(p) = loo_oriented(local, floor2).colwise().sum();
     L_free.row(p) = loo_ring(local, floor2).colwise().sum();
+    // The orientation-free explanation is the better of the two models at each step (summed
+    // over the held-out demonstrations first: one model per step, as for the oriented one).
     if (ev.rotates) L_free.row(p) = L_free.row(p).cwiseMax(loo_oriented(world, floor2).colwise().sum());
   }
   // w_p(t): softmax over frames of each frame's best model.
@@ -180,21 +185,34 @@ std::vector<FrameEvidence> identify_olf_likelihood(const TPGMM& model, const std
     w.col(t) = (best.col(t).array() - mx).exp().matrix();
     w.col(t) /= w.col(t).sum();
   }
-  // gbar_k(t): responsibilities averaged over the demonstrations at matched t.
-  Eigen::MatrixXd gbar = Eigen::MatrixXd::Zero(T, K);
-  for (int m = 0; m < M; ++m) gbar += gamma.middleRows(static_cast<Eigen::Index>(m) * T, T);
-  gbar /= M;
+  // Windows: gbar_k(t), the responsibilities averaged over the demonstrations at matched t, or
+  // the indicators of the dyadic windows.
+  Eigen::MatrixXd gbar;
+  if (windows == 0) {
+    gbar = Eigen::MatrixXd::Zero(T, K);
+    for (int m = 0; m < M; ++m) gbar += gamma.middleRows(static_cast<Eigen::Index>(m) * T, T);
+    gbar /= M;
+  } else {
+    gbar = Eigen::MatrixXd::Zero(T, 2 * windows - 1);
+    int col = 0;
+    for (int n = 1; n <= windows; n *= 2)
+      for (int j = 0; j < n; ++j, ++col)
+        for (int t = j * T / n; t < (j + 1) * T / n; ++t) gbar(t, col) = 1.0;
+  }
+  const int W = static_cast<int>(gbar.cols());
+  const double threshold = std::log(static_cast<double>(W));
   for (int p = 0; p < P; ++p) {
     FrameEvidence& ev = out[p];
     const Eigen::RowVectorXd g = (w.row(p).array() * (L_oriented.row(p) - L_free.row(p)).array()).matrix();
     ev.olf = true;
-    for (int k = 0; k < K; ++k) {
+    ev.threshold = threshold;
+    for (int k = 0; k < W; ++k) {
       const double mass = gbar.col(k).sum();
       const double share = mass > 0.0 ? w.row(p).dot(gbar.col(k)) / mass : 0.0;
       const double gain = g.dot(gbar.col(k));
       ev.gain.push_back(gain);
       ev.share.push_back(share);
-      if (share >= 0.5 && gain > 0.0) ev.olf = false;
+      if (share >= 0.5 && gain > threshold) ev.olf = false;
     }
   }
   return out;

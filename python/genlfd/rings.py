@@ -293,7 +293,8 @@ OLF_CRITERIA = ("thesis", "likelihood")
 
 
 def identify_olf(tpgmm: TPGMM, demonstrations, *, eigen_ratio: float = _R["eigen_ratio"],
-                 angle: float = _R["angle"], coverage: float = _R["coverage"], criterion: str = "thesis"):
+                 angle: float = _R["angle"], coverage: float = _R["coverage"], criterion: str = "thesis",
+                 windows: int = 0):
     """Classify the frames of an already fitted TP-GMM as oriented or orientation-less.
 
     ``criterion="thesis"``: the three component criteria of GENLFD.md section 5.
@@ -312,6 +313,9 @@ def identify_olf(tpgmm: TPGMM, demonstrations, *, eigen_ratio: float = _R["eigen
     eigen_ratio, angle, coverage : float
         Thresholds of the thesis criteria, as in :class:`RingTPGMM`.
     criterion : {"thesis", "likelihood"}, default "thesis"
+    windows : int, default 0
+        Likelihood criterion only: 0 judges each component window of ``tpgmm``; a power of 2, n,
+        judges dyadic time windows (the whole path, halves, ..., n parts) instead.
 
     Returns
     -------
@@ -319,8 +323,8 @@ def identify_olf(tpgmm: TPGMM, demonstrations, *, eigen_ratio: float = _R["eigen
         True for an orientation-less frame.
     diagnostics : list of dict
         Thesis: as :attr:`RingTPGMM.olf_diagnostics_`. Likelihood: per frame ``olf``,
-        ``rotates``, ``noise`` (metres) and ``components``, one dict per component with ``gain``
-        (nats), ``share`` (0-1) and ``oriented``.
+        ``rotates``, ``noise`` (metres), ``threshold`` (log of the number of windows, nats) and
+        ``components``, one dict per window with ``gain`` (nats), ``share`` (0-1) and ``oriented``.
     """
     if criterion not in OLF_CRITERIA:
         raise InvalidInput(f"criterion: expected one of {OLF_CRITERIA}, got {criterion!r}")
@@ -328,7 +332,7 @@ def identify_olf(tpgmm: TPGMM, demonstrations, *, eigen_ratio: float = _R["eigen
     core = tpgmm._fitted("identify_olf")
     gamma = core.responsibilities(demos, None)
     if criterion == "likelihood":
-        diag = _genlfd.identify_olf_likelihood(core, demos, gamma)
+        diag = _genlfd.identify_olf_likelihood(core, demos, gamma, int(windows))
         return np.array([d["olf"] for d in diag], dtype=bool), diag
     diag = _genlfd.identify_olf(core, gamma, [d.n_steps for d in demos], float(eigen_ratio), float(angle),
                                 float(coverage))

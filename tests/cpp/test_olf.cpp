@@ -175,6 +175,19 @@ TEST_CASE("likelihood criterion: a frame that never turns is oriented when its a
   CHECK_FALSE(ev[0].olf);
 }
 
+TEST_CASE("likelihood criterion on dyadic windows: the same verdicts, 2n - 1 windows, log of it to beat", "[olf]") {
+  const TPGMM model = one_component(cov(0.01, 0.05, 0.0));
+  const auto turns = identify_olf_likelihood(model, one_frame_demos(kAngles, kAngles), kOne, 4);
+  const auto fixed = identify_olf_likelihood(model, one_frame_demos(kAngles, std::vector<double>(5, 0.3)), kOne, 4);
+  REQUIRE(turns[0].gain.size() == 7u);  // 1 + 2 + 4
+  CHECK(turns[0].threshold == Approx(std::log(7.0)));
+  CHECK_FALSE(turns[0].olf);
+  CHECK(fixed[0].olf);
+  // The whole-path window is the sum of its halves (indicator windows, gains add up).
+  CHECK(turns[0].gain[0] == Approx(turns[0].gain[1] + turns[0].gain[2]));
+  CHECK(turns[0].gain[1] == Approx(turns[0].gain[3] + turns[0].gain[4]));
+}
+
 TEST_CASE("likelihood criterion: bad input gets typed errors", "[olf]") {
   const TPGMM model = one_component(cov(0.01, 0.05, 0.0));
   auto demos = one_frame_demos(kAngles, kAngles);
@@ -183,6 +196,9 @@ TEST_CASE("likelihood criterion: bad input gets typed errors", "[olf]") {
   demos[2].path = demos[2].path.leftCols(30).eval();
   CHECK_THROWS_AS(identify_olf_likelihood(model, demos, Eigen::MatrixXd::Ones(190, 1)), InvalidInput);
   CHECK_THROWS_AS(identify_olf_likelihood(TPGMM(), demos, kOne), NotFittedError);
+  const auto good = one_frame_demos(kAngles, kAngles);
+  CHECK_THROWS_AS(identify_olf_likelihood(model, good, kOne, 3), InvalidInput);   // not a power of 2
+  CHECK_THROWS_AS(identify_olf_likelihood(model, good, kOne, 64), InvalidInput);  // more parts than steps
   CHECK(olf_criterion_from_string("likelihood") == OLFCriterion::Likelihood);
   CHECK(to_string(OLFCriterion::Thesis) == "thesis");
   CHECK_THROWS_AS(olf_criterion_from_string("vote"), InvalidInput);

@@ -133,7 +133,7 @@ def likelihood_criterion_numpy(paths, A, b, gamma):
     gbar = gamma.reshape(M, T, -1).mean(0)
     gains = (gbar * (w * (L_or - L_free))[..., None]).sum(1)  # (P, K)
     shares = (gbar * w[..., None]).sum(1) / gbar.sum(0)
-    flags = ~((shares >= 0.5) & (gains > 0)).any(axis=1)
+    flags = ~((shares >= 0.5) & (gains > np.log(gbar.shape[1]))).any(axis=1)
     return flags, gains, shares
 
 

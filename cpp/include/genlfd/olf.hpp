@@ -71,10 +71,11 @@ struct FrameEvidence {
   bool rotates = false;  ///< the frame's rotation differs between demonstrations (else the
                          ///< orientation-removed model is the local one and is not compared)
   double noise = 0.0;    ///< the noise scale used as the covariance floor, local units (metres)
-  /// Per component k of the classifying fit: G_k, the held-out log-likelihood gain of the oriented
-  /// model over the best orientation-free one on the component's time window (nats), and the
-  /// share of that window the frame is in charge of (0-1).
+  /// Per window k (a component of the classifying fit, or a dyadic time window): G_k, the
+  /// held-out log-likelihood gain of the oriented model over the best orientation-free one on the
+  /// window (nats), and the share of that window the frame is in charge of (0-1).
   std::vector<double> gain, share;
+  double threshold = 0.0;  ///< log(number of windows): G_k must exceed it
 };
 
 /// Orientation-less frames by held-out likelihood across demonstrations (issue 9; an
@@ -88,15 +89,20 @@ struct FrameEvidence {
 /// with a uniform angle. Summing over m gives L_a(t), L_b(t), L_c(t) and the gain
 /// g_p(t) = L_a - max(L_b, L_c). A frame is *in charge* of t by a softmax over frames of its best
 /// model's L (w_p(t)); the classifying fit's mean responsibilities gbar_k(t) cut the path into
-/// component windows. Frame p is an OF iff some component k with share
+/// component windows (or, with `windows` = n > 0, dyadic time windows: the whole path, its
+/// halves, quarters, ... down to n equal parts). Frame p is an OF iff some window k with share
 /// sum_t gbar_k w_p / sum_t gbar_k >= 1/2 (the frame holds most of the window) has
-/// G_k = sum_t gbar_k(t) w_p(t) g_p(t) > 0: somewhere the frame is in charge of, its orientation
-/// predicts held-out demonstrations better than ignoring it. Else OLF. Frames with other than
-/// two spatial dimensions are OF (as identify_olf).
+/// G_k = sum_t gbar_k(t) w_p(t) g_p(t) > log(number of windows): somewhere the frame is in charge
+/// of, its orientation predicts held-out demonstrations better than ignoring it, by more than the
+/// number of windows tried can give by chance (a likelihood ratio above N_windows, a Bonferroni
+/// bound). Else OLF. Frames with other than two spatial dimensions are OF (as identify_olf).
 /// @param demos training demonstrations, all with the same number of steps T, M >= 2
-/// @param responsibilities (M T x K) of the classifying fit, demonstration-major
-/// @throws InvalidInput (fewer than 2 demonstrations, unequal lengths, sizes), NotFittedError
+/// @param responsibilities (M T x K) of the classifying fit, demonstration-major (used for the
+///        windows only when windows == 0)
+/// @param windows 0: the fit's components; else a power of 2 <= T
+/// @throws InvalidInput (fewer than 2 demonstrations, unequal lengths, sizes, bad windows),
+///         NotFittedError
 std::vector<FrameEvidence> identify_olf_likelihood(const TPGMM& model, const std::vector<Demonstration>& demos,
-                                                   const Eigen::MatrixXd& responsibilities);
+                                                   const Eigen::MatrixXd& responsibilities, int windows = 0);
 
 }  // namespace genlfd

@@ -29,6 +29,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--thesis-data", default=None, metavar="DIR",
                         help="also classify the original's lead frames of the thesis tasks in DIR "
                              "(e.g. ../shared/data/thesis-tasks) and compare with the original's flags")
+    parser.add_argument("--windows", type=int, default=0, metavar="N",
+                        help="likelihood criterion's windows: 0 (default) the classifying fit's components; "
+                             "a power of 2, N, dyadic time windows down to N parts")
     parser.add_argument("--angle-range", type=float, default=None, metavar="RAD",
                         help="half-width of the frames' angle offsets in the generator (default: its own, pi/4)")
 
@@ -46,7 +49,7 @@ def _tally_nearest_miss(diag: dict, counts: dict) -> None:
     counts[key] = counts.get(key, 0) + 1
 
 
-def _thesis_tasks(root: str) -> dict:
+def _thesis_tasks(root: str, windows: int = 0) -> dict:
     """Flags of the original's own lead frames (task.json) with and without smoothing."""
     import json
     from pathlib import Path
@@ -74,7 +77,7 @@ def _thesis_tasks(root: str) -> dict:
             demos.append(genlfd.Demonstration(data[:, [0, 1, 2, 3, 7]], frames))  # t, x, y, z, gripper
         layout = genlfd.DataLayout.planar(extra=("z", "g"))
         models = {sm: genlfd.TPGMM(int(res.get("n_states", 4)), smoothing=sm).fit(demos, layout) for sm in (True, False)}
-        flags = {name: [int(f) for f in identify_olf(models[sm], demos, criterion=c)[0]]
+        flags = {name: [int(f) for f in identify_olf(models[sm], demos, criterion=c, windows=windows)[0]]
                  for name, (sm, c) in crit.items()}
         original = [int(f) for f in res["orientation_less_flags"]]
         agree = lambda f: sum(a == b for a, b in zip(f, original))
@@ -108,6 +111,7 @@ def run(args) -> dict:
                 for variant in TRUTH:
                     task = make_two_frame_task(variant, M, slit_length=L, random_state=seed, **extra)
                     tasks[(M, L, seed, variant)] = (task.demonstrations, task.layout)
+    windows = int(getattr(args, "windows", 0) or 0)
     cells, rows = [], {}
     failed = {True: {}, False: {}}  # smoothing -> criterion -> count, over OF frames called OLF
     for smoothing in (True, False):
@@ -120,7 +124,7 @@ def run(args) -> dict:
                             demos, layout = tasks[(M, L, seed, variant)]
                             model = genlfd.TPGMM(K, smoothing=smoothing).fit(demos, layout)
                             for c in CRITERIA:
-                                flags, diag = identify_olf(model, demos, criterion=c)
+                                flags, diag = identify_olf(model, demos, criterion=c, windows=windows)
                                 for got, want, d in zip(flags, truth, diag):
                                     if c == "thesis" and got and not want:
                                         _tally_nearest_miss(d, failed[smoothing])
@@ -146,7 +150,9 @@ def run(args) -> dict:
         table.append(line)
     print(f"OLF identifier, F1 with OLF positive over {3 * 2 * len(seeds)} frames per cell "
           f"({len(seeds)} runs each of OF-OF, OF-OLF, OLF-OLF); fp = OF called OLF, fn = OLF called OF")
-    print("likelihood: the held-out likelihood criterion (docs/rings.md); thesis: the three criteria of GENLFD.md 5")
+    print("likelihood: the held-out likelihood criterion (docs/rings.md), windows: "
+          f"{'the classifying fit' + chr(39) + 's components' if not windows else f'dyadic, down to {windows} parts'}; "
+          "thesis: the three criteria of GENLFD.md 5")
     print(format_table(["K", "M", "L", "F1 likelihood", "fp", "fn", "F1 thesis", "fp", "fn", "thesis 4.1",
                         "no-smooth: likelihood", "fp", "fn", "thesis", "fp", "fn"], table))
 
@@ -172,8 +178,9 @@ def run(args) -> dict:
             parts = ", ".join(f"{k} {v}" for k, v in sorted(failed[sm].items(), key=lambda kv: -kv[1]))
             print(f"thesis criteria, OF frames called OLF ({'with' if sm else 'without'} smoothing): the component nearest to "
                   f"passing failed: {parts}")
-    thesis = _thesis_tasks(args.thesis_data) if getattr(args, "thesis_data", None) else None
+    thesis = _thesis_tasks(args.thesis_data, windows) if getattr(args, "thesis_data", None) else None
     print(f"time: {time.perf_counter() - start:.1f} s")
     return {"thesis_tasks": thesis, "cells": cells, "min_f1_with_smoothing": min(with_s),
             "min_f1_thesis_criteria": min(thesis_s), "min_f1_without_smoothing": min(without),
-            "min_f1_likelihood_without_smoothing": min(like_u), "seconds": round(elapsed, 2)}
+            "min_f1_likelihood_without_smoothing": min(like_u), "likelihood_windows": windows,
+            "seconds": round(elapsed, 2)}
