@@ -312,9 +312,10 @@ def localisation_line(result: dict) -> str:
     loc = result.get("localisation")
     if not loc or loc.get("median_m") is None:
         return ""
+    grasp = loc.get("grasp_yaw_median_deg")  # None for a task that grasps nothing (glue-spine)
     return (f"localisation of {loc['n_frames']} lead frames against truth: median {loc['median_m'] * 1000:.2f} mm, "
-            f"95th percentile {loc['p95_m'] * 1000:.2f} mm, yaw median {loc['yaw_median_deg']:.2f} deg; "
-            f"grasp yaw error median {loc['grasp_yaw_median_deg']:.2f} deg")
+            f"95th percentile {loc['p95_m'] * 1000:.2f} mm, yaw median {loc['yaw_median_deg']:.2f} deg"
+            + (f"; grasp yaw error median {grasp:.2f} deg" if grasp is not None else ""))
 
 
 def print_evaluation_summary(result: dict) -> None:
