@@ -149,3 +149,5 @@ def test_every_task_evaluates_end_to_end_with_one_table(capsys):
         assert result["task"] == name and result["n_trials"] == 1 and set(result["failures"]) == set(FAILURES)
         assert {"success_rate", "fixed_path_success_rate", "oracle_success_rate", "learnt"} <= set(result)
     assert "thesis (Table 3.4)" in out
+    # the hand is found by the hand detector, not by keypoints on its outline (its fingers move)
+    assert "hand" in data["tasks"]["handover"]["learnt"]["frames"]

@@ -60,7 +60,7 @@ def contenders(task, task_model, folder) -> tuple:
     if task_model.source == "image":
         camera = CameraPolicy(task_model)
         planners["model"] = lambda scene: camera.plan
-        planners["oracle"] = lambda scene: (lambda obs: leads.plan(_true_leads(truth, scene)))
+        planners["oracle"] = lambda scene: (lambda obs: leads.plan(_true_leads(truth, scene, obs)))
     else:
         names = task_model.frame_names
 
@@ -75,11 +75,19 @@ def contenders(task, task_model, folder) -> tuple:
     return truth, planners
 
 
-def _true_leads(truth, scene) -> np.ndarray:
-    """The oracle's lead poses; a frame on a distractor has none (its pose in a scene is unknown)."""
+def _true_leads(truth, scene, observation) -> np.ndarray:
+    """The oracle's lead poses: the simulator's truth for frames on objects; a hand frame is what
+    the hand detector makes of the image (it was trained so: the detection's centre, no angle,
+    which no simulator truth defines); a frame on a distractor has none."""
     from genlfd.errors import FrameNotFound
+    from genlfd.hands import hand_frame
 
     poses = truth.true_leads(scene)
+    for p, spec in enumerate(truth.task_model.frames):
+        if spec.kind == "hand":
+            found = hand_frame(observation.bgr, observation.camera)
+            if found is not None:
+                poses[p] = (found[0], found[1], found[3])
     missing = [o.name for o, row in zip(truth.owners, poses) if not np.isfinite(row).all()]
     if missing:
         raise FrameNotFound(f"the oracle knows no true pose for frame(s) {', '.join(missing)}: they sit on no task object")

@@ -139,6 +139,7 @@ class Scene:
         self.fixtures = {name for name in self.task_objects if workcell.body(name).mass == 0}
         self.distractors = self._make_distractors()
         self.objects = {**self.task_objects, **self.distractors}
+        self._shapes: dict[str, tuple] = {}  # postures other than the default, by object
         self._cards: list[int] = []
         self._view = c.computeViewMatrix(CAMERA_EYE, CAMERA_TARGET, CAMERA_UP)
         self._proj = c.computeProjectionMatrixFOV(CAMERA_FOV_DEG, self.width / self.height, CAMERA_NEAR, CAMERA_FAR)
@@ -208,17 +209,20 @@ class Scene:
             c.GEOM_MESH, fileName=str(assets.pybullet_data_file("cube.obj")), meshScale=list(size), visualFramePosition=offset
         )
 
-    def _make_body(self, name: str) -> int:
-        """One task object of :data:`~genlfd.sim.workcell.BODIES`, built from its boxes."""
+    def _make_body(self, name: str, shape: tuple = ()) -> int:
+        """One task object of :data:`~genlfd.sim.workcell.BODIES` (the hand in posture ``shape``),
+        built from its boxes."""
         c = self.client
-        spec = workcell.body(name)
-        halves = [h for h, _ in spec.parts]
-        centres = [o for _, o in spec.parts]
+        spec = workcell.hand(shape) if name == "hand" else workcell.body(name)
+        halves = [part[0] for part in spec.parts]
+        centres = [part[1] for part in spec.parts]
+        turns = [c.getQuaternionFromEuler((0, 0, part[2] if len(part) > 2 else 0.0)) for part in spec.parts]
         col = c.createCollisionShapeArray([c.GEOM_BOX] * len(halves), halfExtents=halves,
-                                          collisionFramePositions=centres)
+                                          collisionFramePositions=centres, collisionFrameOrientations=turns)
         mesh = str(assets.pybullet_data_file("cube.obj"))
         vis = c.createVisualShapeArray([c.GEOM_MESH] * len(halves), fileNames=[mesh] * len(halves),
-                                       meshScales=[[2 * v for v in h] for h in halves], visualFramePositions=centres)
+                                       meshScales=[[2 * v for v in h] for h in halves], visualFramePositions=centres,
+                                       visualFrameOrientations=turns)
         body = c.createMultiBody(spec.mass, col, vis, basePosition=(_PARKING[0], _PARKING[1], spec.base_z))
         c.changeVisualShape(body, -1, textureUniqueId=self._textures[spec.look], rgbaColor=(1, 1, 1, 1))
         if spec.mass > 0:
@@ -302,6 +306,11 @@ class Scene:
                 park = (_PARKING[0] - 0.3 * k, _PARKING[1] + 1.0, workcell.body(name).base_z)
                 c.resetBasePositionAndOrientation(body, park, (0, 0, 0, 1))
         for name, pose in poses.items():
+            if pose.shape != self._shapes.get(name, ()):  # an object in another posture: made anew
+                c.removeBody(self.task_objects[name])
+                self.task_objects[name] = self._make_body(name, pose.shape)
+                self.objects[name] = self.task_objects[name]
+                self._shapes[name] = pose.shape
             z = workcell.body(name).base_z if name in self.task_objects else 0.0
             body = self.objects[name]
             c.resetBasePositionAndOrientation(body, (pose.x, pose.y, z), c.getQuaternionFromEuler((0, 0, pose.yaw)))

@@ -28,11 +28,13 @@ CAMERA_FAR = 2.0
 
 @dataclass(frozen=True)
 class ObjectPose:
-    """Planar pose of an object on the table: centre x, y (metres) and yaw (radians)."""
+    """Planar pose of an object on the table: centre x, y (metres) and yaw (radians); ``shape``
+    the posture of an object that has one (the hand: its fingers' and thumb's turns, radians)."""
 
     x: float
     y: float
     yaw: float
+    shape: tuple = ()
 
 
 
@@ -43,8 +45,9 @@ class Body:
 
     Attributes
     ----------
-    parts : tuple of ((hx, hy, hz), (cx, cy, cz))
-        Half extents and centre of every box the body is made of (collision and look alike).
+    parts : tuple of ((hx, hy, hz), (cx, cy, cz)[, yaw])
+        Half extents, centre and turn about the vertical (radians, 0 if absent) of every box the
+        body is made of (collision and look alike).
     mass : float
         Kilograms; 0 for a fixture (static: containers, the book, obstacles, the hand).
     look : str
@@ -101,16 +104,22 @@ HAND_FINGER = (0.075, 0.017, 0.02)  # four, along the palm's +x side
 HAND_THUMB = (0.06, 0.02, 0.02)  # along the palm's +y side, turned outwards
 
 
-def _hand() -> Body:
-    """An open right hand lying palm up: palm, four fingers and the thumb (skin look)."""
+def hand(shape: tuple = ()) -> Body:
+    """An open right hand lying palm up: palm, four fingers and the thumb (skin look). ``shape``:
+    the four fingers' and the thumb's turns about their roots (radians, 0 = straight out); a
+    person's hand is never twice in one posture, so its outline is no rigid object to match."""
+    turns = tuple(shape) + (0.0,) * (5 - len(shape))
     px, py, pz = (v / 2 for v in HAND_PALM)
-    parts = [((px, py, pz), (0.0, 0.0, pz))]
+    parts = [((px, py, pz), (0.0, 0.0, pz), 0.0)]
     fx, fy, fz = (v / 2 for v in HAND_FINGER)
     for k in range(4):
-        y = -py + fy + k * (2 * py - 2 * fy) / 3
-        parts.append(((fx, fy * 0.9, fz), (px + fx, y, fz)))
+        root = (px, -py + fy + k * (2 * py - 2 * fy) / 3)
+        a = turns[k]
+        parts.append(((fx, fy * 0.9, fz), (root[0] + fx * math.cos(a), root[1] + fx * math.sin(a), fz), a))
     tx, ty, tz = (v / 2 for v in HAND_THUMB)
-    parts.append(((tx, ty, tz), (px * 0.2, py + tx * 0.8, tz)))
+    a = math.pi / 2 + turns[4]
+    root = (px * 0.2, py)
+    parts.append(((tx, ty, tz), (root[0] + tx * 0.8 * math.cos(a), root[1] + tx * 0.8 * math.sin(a), tz), a))
     return Body(tuple(parts), 0.0, "hand", HAND_PALM[2], (px + 2 * fx, py + tx * 1.6))
 
 
@@ -124,7 +133,7 @@ BODIES: dict[str, Body] = {
     "book": _block(BOOK, 0.0, "book"),
     "obstacle": _block(OBSTACLE, 0.0, "obstacle"),
     "obstacle2": _block(OBSTACLE, 0.0, "obstacle2"),
-    "hand": _hand(),
+    "hand": hand(),
 }
 
 

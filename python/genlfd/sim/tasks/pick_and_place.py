@@ -133,6 +133,14 @@ class Handover(PickAndPlace):
     place: str = "hand"
     pick_symmetry: float = math.pi
 
+    def arrange(self, poses: dict, rng) -> dict:
+        """The hand in a posture of its own in every scene: each finger turned by up to 0.2 rad,
+        the thumb by up to 0.35 (so no keypoint on its outline stays where it was)."""
+        from dataclasses import replace
+
+        turns = tuple(float(v) for v in rng.uniform(-0.2, 0.2, 4)) + (float(rng.uniform(-0.35, 0.35)),)
+        return {**poses, self.place: replace(poses[self.place], shape=turns)}
+
     def drop_point(self, poses: dict) -> tuple:
         hand = poses[self.place]
         below_tcp = grasp_height(self.pick)  # the held object's underside under the fingertips
