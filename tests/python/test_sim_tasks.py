@@ -144,7 +144,12 @@ def test_every_task_evaluates_end_to_end_with_one_table(capsys):
     assert cli_main(["evaluate", "--task", "all", "--trials", "1", "--seed", "1", "--jobs", "2", "--json"]) == 0
     out = capsys.readouterr().out
     data = json.loads(out.strip().splitlines()[-1])
-    assert list(data["tasks"]) == ["pick-and-place", "sorting", "handover", "glue-spine", "obstacle", "occlusion"]
+    # JSON objects carry no order (emit_json sorts keys); the table keeps the order
+    assert sorted(data["tasks"]) == sorted(["pick-and-place", "sorting", "handover", "glue-spine", "obstacle",
+                                            "occlusion"])
+    table = out[out.index("thesis (Table 3.4)"):]
+    assert [table.index(n + " ") for n in ("pick-and-place", "sorting", "handover", "glue-spine")] == sorted(
+        table.index(n + " ") for n in ("pick-and-place", "sorting", "handover", "glue-spine"))
     for name, result in data["tasks"].items():
         assert result["task"] == name and result["n_trials"] == 1 and set(result["failures"]) == set(FAILURES)
         assert {"success_rate", "fixed_path_success_rate", "oracle_success_rate", "learnt"} <= set(result)

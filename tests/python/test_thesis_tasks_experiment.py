@@ -6,13 +6,16 @@ import json
 
 import pytest
 
+from pathlib import Path
+
 from genlfd.cli import main
-from genlfd.experiments.thesis_tasks import DATA
+
+DATA = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "thesis-tasks"
 
 
 @pytest.mark.skipif(not (DATA / "handover").is_dir(), reason="../shared/data not present")
 def test_thesis_tasks_prints_a_table_and_the_json_the_issue_names(capsys):
-    assert main(["experiment", "thesis-tasks", "--tasks", "handover", "--no-loo", "--json"]) == 0
+    assert main(["experiment", "thesis-tasks", "--data", str(DATA), "--tasks", "handover", "--no-loo", "--json"]) == 0
     out = capsys.readouterr().out
     data = json.loads(out.strip().splitlines()[-1])
     entry = data["tasks"]["handover"]

@@ -23,7 +23,17 @@ import numpy as np
 
 DESCRIPTION = "the thesis's real tasks with default settings: demo 6 and leave-one-out (thesis Tables 3.3, 4.4)"
 
-DATA = Path(__file__).resolve().parents[3] / ".." / "shared" / "data" / "thesis-tasks"
+def _default_data() -> Path:
+    """../shared/data/thesis-tasks beside the source tree, else beside the working directory (an
+    installed package lives elsewhere)."""
+    for base in (Path(__file__).resolve().parents[3], Path.cwd()):
+        candidate = base / ".." / "shared" / "data" / "thesis-tasks"
+        if candidate.is_dir():
+            return candidate
+    return Path.cwd() / ".." / "shared" / "data" / "thesis-tasks"
+
+
+DATA = _default_data()
 # d_total (m) of the thesis: Table 3.3 with relevant frames (OF-OF tasks), Table 4.4 with OLF rings.
 THESIS_D_TOTAL = {"cubeinbox3OFOF": 0.0124, "handoverOFOF": 0.0236, "cubeinbox3": 0.0248, "handover": 0.0097}
 # Held-out demonstrations a task's known_issues describe as broken (the image is of another scene).
