@@ -156,3 +156,16 @@ def test_every_task_evaluates_end_to_end_with_one_table(capsys):
     assert "thesis (Table 3.4)" in out
     # the hand is found by the hand detector, not by keypoints on its outline (its fingers move)
     assert "hand" in data["tasks"]["handover"]["learnt"]["frames"]
+
+
+def test_every_scene_of_the_obstacle_tasks_can_be_drawn():
+    """A draw that leaves no room between the objects is drawn again (it stopped an evaluation of
+    two-obstacles at one of seed 1's scenes); the obstacles then stand clear of both ends."""
+    from genlfd.sim.tasks.obstacle import CLEAR_OF_ENDS
+
+    task = get_task("two-obstacles")
+    for k in range(300):
+        poses = evaluation_poses(task, 1, k)
+        for name in ("obstacle", "obstacle2"):
+            for end in ("cube", "box"):
+                assert math.hypot(poses[name].x - poses[end].x, poses[name].y - poses[end].y) >= CLEAR_OF_ENDS - 1e-9

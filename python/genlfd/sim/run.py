@@ -363,10 +363,16 @@ def metrics_table(metrics: dict) -> str:
         "d_drop": "last point to the box centre (x-y)", "z_grasp": "TCP height where the gripper closes",
         "tracking_error_max": "largest TCP tracking error of the arm",
     }
+    notes.update({"clearance_min": "least x-y distance from the path to an obstacle's outline",
+                  "d_spine": "mean x-y distance of the gluing samples to the spine line",
+                  "length_ratio": "x-y path length / the teacher's path without obstacles",
+                  "spine_coverage": "share of the spine the planned path follows within 5 mm"})
+    ratios = {"efficiency": "start-to-end distance / path length (x-y; 1 is best)", "length_ratio": None,
+              "spine_coverage": None}
     rows = []
     for k, v in metrics.items():
-        if k == "efficiency":
-            rows.append([k, "", f"{v:.3f}", "start-to-end distance / path length (x-y; 1 is best)"])
+        if k in ratios:
+            rows.append([k, "", f"{v:.3f}", ratios[k] or notes[k]])
         else:
             rows.append([k, f"{v * 1000:.2f}", "", notes.get(k, "")])
     return format_table(["path metric (mean over scenes)", "mm", "ratio", "meaning"], rows)

@@ -18,6 +18,7 @@ from genlfd.errors import InvalidInput
 from genlfd.sim.workcell import ObjectPose, body
 
 # The failure causes of thesis Table 3.4 (and the distractor a model may wrongly rely on).
+SCENE_TRIES = 50  # draws of a scene before a task is declared impossible to arrange
 FAILURES = ("object_not_found", "distractor_relevant", "wrong_frame", "path_misses_target", "grasp_lost", "collision")
 
 
@@ -92,18 +93,24 @@ class Task:
         (:func:`genlfd.sim.distractors.sample_distractors`)."""
         from genlfd.sim.distractors import sample_distractors
 
-        poses = {}
-        for name, spec in self.objects.items():
-            if spec.fixed is not None:
-                poses[name] = spec.fixed
-                continue
-            if spec.region is None:  # placed by arrange()
-                continue
-            x = rng.uniform(*spec.region.x)
-            y = rng.uniform(*spec.region.y)
-            yaw = rng.uniform(*spec.yaw) if spec.yaw[1] > spec.yaw[0] else spec.yaw[0]
-            poses[name] = ObjectPose(float(x), float(y), float(yaw))
-        poses = self.arrange(poses, rng)
+        for _ in range(SCENE_TRIES):  # arrange() returns None when the draw leaves it no room
+            poses = {}
+            for name, spec in self.objects.items():
+                if spec.fixed is not None:
+                    poses[name] = spec.fixed
+                    continue
+                if spec.region is None:  # placed by arrange()
+                    continue
+                x = rng.uniform(*spec.region.x)
+                y = rng.uniform(*spec.region.y)
+                yaw = rng.uniform(*spec.yaw) if spec.yaw[1] > spec.yaw[0] else spec.yaw[0]
+                poses[name] = ObjectPose(float(x), float(y), float(yaw))
+            arranged = self.arrange(poses, rng)
+            if arranged is not None:
+                break
+        else:
+            raise InvalidInput(f"task {self.name!r}: no scene could be arranged in {SCENE_TRIES} draws")
+        poses = arranged
         if set(poses) != set(self.objects):
             raise InvalidInput(f"task {self.name!r} placed {sorted(poses)}, not its objects {sorted(self.objects)}")
         if self.distractors[1] > 0:
@@ -111,8 +118,9 @@ class Task:
                                             place=self.path_ends[1]))
         return poses
 
-    def arrange(self, poses: dict, rng: np.random.Generator) -> dict:
-        """Adjust the independent draw where objects depend on each other (default: unchanged)."""
+    def arrange(self, poses: dict, rng: np.random.Generator) -> Optional[dict]:
+        """Adjust the independent draw where objects depend on each other (default: unchanged);
+        None when this draw leaves no room (the scene is drawn again, from the same generator)."""
         return poses
 
     def scene_poses(self, seed: int, n: int) -> list[dict[str, ObjectPose]]:

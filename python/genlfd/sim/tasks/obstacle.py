@@ -13,7 +13,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from genlfd.errors import InvalidInput
 from genlfd.sim.tasks.base import Verdict
 from genlfd.sim.tasks.pick_and_place import MIDWAY_HEIGHT, PickAndPlace
 from genlfd.sim.waypoints import Waypoint
@@ -63,7 +62,7 @@ class AroundObstacles(PickAndPlace):
                         and all(np.linalg.norm(p - q) >= OBSTACLE_SPACING for q in placed)):
                     break
             else:
-                raise InvalidInput(f"task {self.name!r}: no room for {name} between the objects after {_TRIES} tries")
+                return None  # no room between these objects: Task.sample draws the scene again
             placed.append(p)
             out[name] = ObjectPose(float(p[0]), float(p[1]), float(rng.uniform(-np.pi, np.pi)))
         return out
