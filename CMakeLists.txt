@@ -63,6 +63,7 @@ add_library(genlfd STATIC
   cpp/src/ring_model_io.cpp
   # evaluation
   cpp/src/metrics.cpp
+  cpp/src/keep_out.cpp
 )
 add_library(genlfd::genlfd ALIAS genlfd)
 target_include_directories(genlfd PUBLIC
@@ -106,6 +107,7 @@ if(GENLFD_BUILD_PYTHON)
     cpp/bindings/module.cpp
     cpp/bindings/errors.cpp
     cpp/bindings/metrics.cpp
+    cpp/bindings/keep_out.cpp
     cpp/bindings/rings.cpp
     cpp/bindings/convert.cpp
     cpp/bindings/tpgmm.cpp

@@ -89,15 +89,24 @@ void bind_task_model(py::module_& root) {
       .def_readonly("use_depth", &ImageFrameSet::use_depth)
       .def_readonly("localiser", &ImageFrameSet::localiser);
 
+  py::class_<Obstacle>(m, "Obstacle", "An object the paths keep out of (genlfd::Obstacle).")
+      .def(py::init([](FrameSpec frame, KeepOut keep_out) { return Obstacle{std::move(frame), keep_out}; }),
+           py::arg("frame"), py::arg("keep_out"))
+      .def_readonly("frame", &Obstacle::frame)
+      .def_readonly("keep_out", &Obstacle::keep_out);
+
   py::class_<LocatedFrames>(m, "LocatedFrames", "The model's frames in one scene (lead poses x, y, angle).")
-      .def(py::init([](std::vector<std::string> names, Eigen::MatrixX3d poses, std::vector<bool> seen) {
+      .def(py::init([](std::vector<std::string> names, Eigen::MatrixX3d poses, std::vector<bool> seen,
+                       std::optional<Eigen::MatrixX3d> obstacles) {
              if (static_cast<Eigen::Index>(names.size()) != poses.rows() || seen.size() != names.size())
                throw InvalidInput("LocatedFrames: names, poses and seen disagree on the number of frames");
-             return LocatedFrames{std::move(names), std::move(poses), std::vector<char>(seen.begin(), seen.end())};
+             return LocatedFrames{std::move(names), std::move(poses), std::vector<char>(seen.begin(), seen.end()),
+                                  obstacles ? *obstacles : Eigen::MatrixX3d(0, 3)};
            }),
-           py::arg("names"), py::arg("poses"), py::arg("seen"))
+           py::arg("names"), py::arg("poses"), py::arg("seen"), py::arg("obstacles") = py::none())
       .def_readonly("names", &LocatedFrames::names)
       .def_readonly("poses", &LocatedFrames::poses)
+      .def_readonly("obstacles", &LocatedFrames::obstacles)
       .def_property_readonly("seen",
                              [](const LocatedFrames& f) { return std::vector<bool>(f.seen.begin(), f.seen.end()); });
 
@@ -117,15 +126,17 @@ void bind_task_model(py::module_& root) {
   py::class_<TaskModel>(m, "TaskModel", "C++ task model; use genlfd.TaskModel.")
       .def(py::init([](const py::object& model, std::vector<FrameSpec> frames, int yaw_order,
                        std::optional<ImageFrameSet> image, std::string name, std::string info_json,
-                       std::optional<Workspace> workspace) {
+                       std::optional<Workspace> workspace, std::vector<Obstacle> obstacles) {
              TaskGMM gmm = py::isinstance<RingTPGMM>(model) ? TaskGMM(model.cast<RingTPGMM>())
                                                              : TaskGMM(model.cast<TPGMM>());
              return TaskModel(std::move(gmm), std::move(frames), yaw_order, std::move(image), std::move(name),
-                              std::move(info_json), std::move(workspace));
+                              std::move(info_json), std::move(workspace), std::move(obstacles));
            }),
            py::arg("model"), py::arg("frames"), py::arg("yaw_order"), py::arg("image"), py::arg("name") = "",
-           py::arg("info_json") = "{}", py::arg("workspace") = py::none())
+           py::arg("info_json") = "{}", py::arg("workspace") = py::none(),
+           py::arg("obstacles") = std::vector<Obstacle>{})
       .def_property_readonly("workspace", &TaskModel::workspace)
+      .def_property_readonly("obstacles", &TaskModel::obstacles)
       .def_static("load", &TaskModel::load, py::arg("path"))
       .def_static(
           "from_bytes", [](const py::bytes& b, const std::string& source) { return TaskModel::from_bytes(b, source); },

@@ -51,8 +51,4 @@ def fit_pipeline_tpgmm(paths: Sequence[np.ndarray], frames: Sequence[Sequence], 
                                         n_components=n_components, reg=REG, random_state=seed)
 
 
-# TODO(issue 10): the old name, for genlfd/pipeline.py until it imports fit_pipeline_tpgmm; then
-# remove (genlfd.reference.fit_tpgmm is the numpy reference EM, an unrelated function).
-fit_tpgmm = fit_pipeline_tpgmm
-
 __all__ = ["END_HOLD", "REG", "fit_pipeline_tpgmm", "held_at_ends"]

@@ -83,6 +83,51 @@ class FrameSpec:
         return cls(name, kind, bool(get_key(d, "oriented", bool, where)), group, tuple(float(v) for v in anchor))
 
 
+@dataclass(frozen=True)
+class Obstacle:
+    """An object the paths keep out of (``genlfd::Obstacle``, genlfd/keep_out.hpp): found in a new
+    scene like a model frame, but no frame of the TP-GMM, so it shapes a path only where it stands
+    in the way. :func:`genlfd.pipeline.train` finds obstacles among the candidate frames.
+
+    Attributes
+    ----------
+    frame : FrameSpec
+        How it is found (a group of an image model, a name of a known-frame model).
+    centre : (float, float)
+        The keep-out's centre in the lead frame, metres (the object's centre).
+    radius : float
+        Metres: the clearance the demonstrations kept from the centre where it was in their way.
+    top : float
+        World height of the object's top, metres (inf: unknown, as without depth); the keep-out
+        acts on path samples below ``top + radius``.
+    side : (float, float)
+        The world direction from the centre the demonstrations went round on (zero: none learnt,
+        the shorter way round).
+    """
+
+    frame: FrameSpec
+    centre: tuple
+    radius: float
+    top: float = float("inf")
+    side: tuple = (0.0, 0.0)
+
+    def to_core(self):
+        """The C++ ``genlfd::Obstacle``."""
+        return _genlfd.vision.Obstacle(self.frame.to_core(), _genlfd.keep_out.KeepOut(
+            [float(v) for v in self.centre], float(self.radius), float(self.top), [float(v) for v in self.side]))
+
+    @classmethod
+    def from_core(cls, core) -> "Obstacle":
+        k = core.keep_out
+        return cls(FrameSpec.from_core(core.frame), tuple(float(v) for v in k.centre), float(k.radius), float(k.top),
+                   tuple(float(v) for v in k.side))
+
+    def to_dict(self) -> dict:
+        return {"frame": self.frame.name, "centre_m": [float(v) for v in self.centre], "radius_m": float(self.radius),
+                "top_m": float(self.top) if math.isfinite(self.top) else None,
+                "side": [float(v) for v in self.side]}
+
+
 @dataclass
 class ImageFrames:
     """What finds the image frames again: the training frames, their groups and the camera.
@@ -155,4 +200,4 @@ def get_key(d: dict, key: str, kind: type, where: str):
     return v
 
 
-__all__ = ["FrameSpec", "ImageFrames", "COLUMNS", "YAW_COLUMNS"]
+__all__ = ["FrameSpec", "Obstacle", "ImageFrames", "COLUMNS", "YAW_COLUMNS"]

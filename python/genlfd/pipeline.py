@@ -16,7 +16,7 @@ import numpy as np
 from genlfd import _genlfd
 from genlfd.errors import FrameNotFound, InvalidInput
 from genlfd.orientation import MAX_JOINT_SUBSETS, choose_frames, choose_orientations, yaw_order as choose_yaw_order
-from genlfd.frame_spec import COLUMNS, FrameSpec, ImageFrames
+from genlfd.frame_spec import COLUMNS, FrameSpec, ImageFrames, Obstacle
 from genlfd.task_model import TaskModel, model_frames, model_layout
 
 DEFAULT_COMPONENTS = 10  # with the ends held (genlfd.fitting): 8-12 all give d_start ~1 mm or less
@@ -39,11 +39,14 @@ class FoundFrames:
     seen : ndarray (P,) bool
         Found directly (image frames: the lead's own keypoint matched; known frames: True).
     names : list of str
+    obstacles : ndarray (K, 3)
+        Lead poses of the model's obstacles, a NaN row for one not in the scene.
     """
 
     poses: np.ndarray
     seen: np.ndarray
     names: list = field(default_factory=list)
+    obstacles: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
     @property
     def inferred(self) -> np.ndarray:
@@ -85,11 +88,12 @@ def _training(ds, folder):
 
 def _fit(kind: str, demos, n_components: int, seed: int, yaw_order: int = 0):
     import genlfd
-    from genlfd.fitting import fit_tpgmm
+    from genlfd.fitting import fit_pipeline_tpgmm
 
     if kind == "ring":
         return genlfd.RingTPGMM(n_components=n_components, random_state=seed).fit(demos, model_layout(yaw_order))
-    return fit_tpgmm([d.path for d in demos], [d.frames for d in demos], model_layout(yaw_order), n_components, seed)
+    return fit_pipeline_tpgmm([d.path for d in demos], [d.frames for d in demos], model_layout(yaw_order),
+                              n_components, seed)
 
 
 def _demonstrations(paths, poses, specs, yaw_order: int = 0):
@@ -100,17 +104,22 @@ def _demonstrations(paths, poses, specs, yaw_order: int = 0):
 
 
 def image_candidates(tr, detector: str = "sift", rule: str = "tolerance"):
-    """Candidate frames and groups of a training set; keypoints at their depth when every image has one."""
+    """Candidate frames and groups of a training set; keypoints at their depth when every image has
+    one. Returns (frames, groups, use_depth, heights): heights (M, n) is each keypoint's world z
+    with depth, None without."""
     from genlfd.frames_from_images import CandidateFrames
 
     frames = CandidateFrames.from_images(tr.images, tr.camera, detector)
     use_depth = tr.depth is not None and all(d is not None for d in tr.depth)
+    heights = None
     if use_depth:
+        heights = np.empty(frames.angles.shape)
         for m, depth in enumerate(tr.depth):
             kf = tr.camera.keypoint_frames(frames.pixels[m], frames.keypoint_angles_deg[m], depth_image=depth)
             frames.positions[m] = kf[:, :2]
+            heights[m] = kf[:, 2]
             frames.angles[m] = kf[:, 3]
-    return frames, frames.group(rule), use_depth
+    return frames, frames.group(rule), use_depth, heights
 
 
 def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_components: int = DEFAULT_COMPONENTS,
@@ -194,7 +203,7 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
                      for m in range(len(tr))]
         summary["known_frames"] = [s.name for s in specs]
     else:
-        cand, groups, use_depth = image_candidates(tr, detector, rule)
+        cand, groups, use_depth, heights = image_candidates(tr, detector, rule)
         keep = [g for g in range(groups.n_groups) if groups.sizes[g] >= min_group_size]
         keep = sorted(keep, key=lambda g: -cand.mean_responses[groups.leads[g]])[:MAX_LEADS]
         if not keep:
@@ -249,9 +258,29 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
     model_paths = [_with_yaw(p, y, yaw_order) for p, y in zip(paths, yaw)] if yaw_order else paths
     demos = _demonstrations(model_paths, poses, specs, yaw_order)
     fitted = _fit(model, demos, n_components, seed, yaw_order)
+    obstacles = []
+    if len(tr) >= 3:  # judged leave-one-out
+        if frames == "known":
+            others = [FrameSpec(n, "known") for n in tr.known_frames if n not in {s.name for s in specs}]
+            candidates = [(o, (0.0, 0.0), np.array([np.asarray(tr.known_frames[o.name][m], float)[[0, 1, 3]]
+                                                    for m in range(len(tr))]),
+                           float("inf")) for o in others]
+        else:
+            used = {s.group for s in specs if s.kind == "group"}
+            candidates = [(FrameSpec(f"g{g}", "group", group=g), np.asarray(groups.offsets[g])[:, :2].mean(axis=0),
+                           groups.lead_poses([g])[:, 0],
+                           float(np.median(heights[:, groups.members[g]].max(axis=1))) if heights is not None
+                           else float("inf")) for g in keep if g not in used]
+        # The model keeps the demonstrations' detours: fitted without the samples near an obstacle
+        # in the way (1.5 radii), it learnt the straight path from the two beside-demonstrations
+        # left there, and wandered (30 workcell scenes: success 0.93 against 0.97, path length
+        # 1.40 against 1.34 times the teacher's obstacle-free path).
+        obstacles, summary["obstacle_choice"] = _find_obstacles(model, paths, poses, specs, n_components, seed,
+                                                                candidates)
+    summary["obstacles"] = [o.to_dict() for o in obstacles]
     xyz = np.concatenate([p[:, 1:4] for p in paths])
     task_model = TaskModel(fitted, specs, frames, image, name=ds.name, yaw_order=yaw_order,
-                           workspace=(xyz.min(axis=0), xyz.max(axis=0)))
+                           workspace=(xyz.min(axis=0), xyz.max(axis=0)), obstacles=obstacles)
     summary["orientation_less"] = {s.name: not s.oriented for s in specs}
     summary["anchors_m"] = {s.name: [float(v) for v in s.anchor] for s in specs if not s.oriented}
     d = []
@@ -261,6 +290,39 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
     summary["frames_used"] = [s.to_dict() for s in specs]
     task_model.info = {k: v for k, v in summary.items() if k != "frames_used"}
     return task_model, summary
+
+
+def _find_obstacles(kind: str, paths, poses, specs, n_components: int, seed: int, candidates) -> tuple:
+    """The candidates the demonstrations kept out of (``genlfd::judge_keep_out``): each
+    demonstration is reproduced by the model fitted without it, and a candidate whose keep-out
+    brings those held-out paths closer to the demonstrations becomes an :class:`Obstacle`.
+
+    ``candidates``: (FrameSpec, centre in the lead frame, lead poses (M, 3), top) each. Returns
+    (obstacles, a table of every candidate's evidence for the summary)."""
+    if not candidates:
+        return [], []
+    K = _genlfd.keep_out
+    # The held-out reproductions need positions only: frames given by pose (no localiser), and no
+    # yaw, whose rotated axes couple into x-y through the covariances (held out, 0.09-0.12 m off
+    # with the yaw against 0.01-0.07 m without, measured on the obstacle task).
+    given = [FrameSpec(s.name, "known", s.oriented, -1, s.anchor) for s in specs]
+    held = []
+    for m in range(len(paths)):
+        rest = [i for i in range(len(paths)) if i != m]
+        fitted = _fit(kind, _demonstrations([paths[i] for i in rest], poses[rest], specs), n_components, seed)
+        held.append(regress(TaskModel(fitted, given, "known"), poses[m])[:, 1:4])
+    demos = [np.ascontiguousarray(p[:, 1:4]) for p in paths]
+    found, table = [], []
+    for spec, centre, leads, top in candidates:
+        origin = K.KeepOut([float(v) for v in centre], 0.0)
+        e = K.judge_keep_out(demos, held, [origin.world_centre(lead) for lead in leads], top)
+        table.append({"frame": spec.name, "kept": bool(e.kept), "clearance_m": float(e.clearance),
+                      "top_m": float(top) if np.isfinite(top) else None, "in_the_way": list(e.in_the_way),
+                      "held_out_d_total": float(e.mean_without), "with_keep_out": float(e.mean_with)})
+        if e.kept:
+            found.append(Obstacle(spec, tuple(float(v) for v in centre), float(e.clearance), float(top),
+                                  tuple(float(v) for v in e.side)))
+    return found, table
 
 
 def _refuse_identical(paths, tr, folder) -> None:
@@ -328,13 +390,17 @@ def _hand_poses(tr) -> Optional[np.ndarray]:
     return np.array([[f[0], f[1], f[3]] for f in found])
 
 
-def regress(task_model: TaskModel, lead_poses, t=None) -> np.ndarray:
+def regress(task_model: TaskModel, lead_poses, t=None, obstacles=None) -> np.ndarray:
     """TP-GMR path (``genlfd::TaskModel::reproduce``) for the lead poses (P, 3: x, y metres,
     angle rad) of the model's frames: (T, 5: t, x, y, z, g), g clipped to [0, 1], and a 6th
     column, the gripper yaw in (-pi/n, pi/n] radians, when the model learnt it (yaw order n: the
-    yaw is known modulo 2 pi / n). ``t``: query times inside the trained range (default its grid)."""
+    yaw is known modulo 2 pi / n). ``t``: query times inside the trained range (default its grid).
+    ``obstacles``: lead poses (K, 3) of the model's obstacles (NaN rows: not in the scene), which
+    the path then keeps out of; None: none looked for."""
     poses = np.ascontiguousarray(np.asarray(lead_poses, float).reshape(-1, 3))
-    located = _genlfd.vision.LocatedFrames(task_model.frame_names, poses, [True] * len(poses))
+    if obstacles is not None:
+        obstacles = np.ascontiguousarray(np.asarray(obstacles, float).reshape(-1, 3))
+    located = _genlfd.vision.LocatedFrames(task_model.frame_names, poses, [True] * len(poses), obstacles)
     times = None if t is None else np.asarray(t, float).reshape(-1)
     return np.asarray(task_model.core.reproduce(located, times).values)
 
@@ -368,13 +434,14 @@ def find_frames(task_model: TaskModel, *, image: Optional[np.ndarray] = None, de
         from genlfd.frames_from_images.candidates import check_image
 
         found = core.locate(check_image(image, "image"), None if depth is None else np.asarray(depth, float))
-    return FoundFrames(np.asarray(found.poses).reshape(-1, 3), np.asarray(found.seen, bool), list(found.names))
+    return FoundFrames(np.asarray(found.poses).reshape(-1, 3), np.asarray(found.seen, bool), list(found.names),
+                       np.asarray(found.obstacles).reshape(-1, 3))
 
 
 def reproduce(task_model: TaskModel, **kwargs) -> tuple:
     """Find the frames (see :func:`find_frames`) and regress the path; returns (path (T, 5), FoundFrames)."""
     found = find_frames(task_model, **kwargs)
-    return regress(task_model, found.poses), found
+    return regress(task_model, found.poses, obstacles=found.obstacles), found
 
 
 def plan(task_model: TaskModel, observation) -> Plan:
@@ -397,11 +464,13 @@ def plan(task_model: TaskModel, observation) -> Plan:
     return Plan(path, found, yaw_period(task_model))
 
 
-def plan_from_leads(task_model: TaskModel, lead_poses) -> Plan:
-    """The same model with the lead frames' poses (P, 3) given (known frames, or an oracle)."""
+def plan_from_leads(task_model: TaskModel, lead_poses, obstacles=None) -> Plan:
+    """The same model with the lead frames' poses (P, 3) given (known frames, or an oracle), and
+    its obstacles' (K, 3; NaN rows: not in the scene; None: none)."""
     poses = np.asarray(lead_poses, float).reshape(-1, 3)
-    found = FoundFrames(poses, np.ones(len(poses), bool), task_model.frame_names)
-    return Plan(regress(task_model, poses), found, yaw_period(task_model))
+    obs = np.zeros((0, 3)) if obstacles is None else np.asarray(obstacles, float).reshape(-1, 3)
+    found = FoundFrames(poses, np.ones(len(poses), bool), task_model.frame_names, obs)
+    return Plan(regress(task_model, poses, obstacles=obstacles), found, yaw_period(task_model))
 
 
 def yaw_period(task_model: TaskModel) -> Optional[float]:

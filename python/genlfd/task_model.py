@@ -22,7 +22,7 @@ import numpy as np
 
 from genlfd import _genlfd
 from genlfd.errors import InvalidInput, ModelFormatError
-from genlfd.frame_spec import COLUMNS, YAW_COLUMNS, FrameSpec, ImageFrames
+from genlfd.frame_spec import COLUMNS, YAW_COLUMNS, FrameSpec, ImageFrames, Obstacle
 
 FORMAT = _genlfd.vision.TASK_MODEL_FORMAT
 VERSION = _genlfd.vision.TASK_MODEL_VERSION
@@ -51,10 +51,13 @@ class TaskModel:
     workspace : (lo, hi), optional
         The box (world x, y, z metres) the demonstrated paths ran in; a reproduction that leaves
         it by more than its reach margin is refused (``genlfd::Workspace``). ``train`` sets it.
+    obstacles : sequence of Obstacle, optional
+        Objects every reproduction keeps out of; ``train`` finds them.
     """
 
     def __init__(self, model, frames: Sequence[FrameSpec], source: str, image: Optional[ImageFrames] = None,
-                 info: Optional[dict] = None, name: str = "", yaw_order: int = 0, workspace=None):
+                 info: Optional[dict] = None, name: str = "", yaw_order: int = 0, workspace=None,
+                 obstacles: Sequence[Obstacle] = ()):
         if source not in SOURCES:
             raise InvalidInput(f"source must be one of {SOURCES}, got {source!r}")
         if source == "image" and image is None:
@@ -71,6 +74,7 @@ class TaskModel:
         self.name = name
         self.yaw_order = int(yaw_order)
         self.workspace = None if workspace is None else tuple(np.asarray(v, float).reshape(3) for v in workspace)
+        self.obstacles = list(obstacles)
         self._core = None
 
     @property
@@ -85,7 +89,8 @@ class TaskModel:
         image = self.image.to_core() if self.image is not None else None
         workspace = _genlfd.vision.Workspace(*self.workspace) if self.workspace is not None else None
         return _genlfd.vision.TaskModel(self.model.core_, [f.to_core() for f in self.frames], self.yaw_order, image,
-                                        self.name, _info_json(self.info), workspace)
+                                        self.name, _info_json(self.info), workspace,
+                                        [o.to_core() for o in self.obstacles])
 
     @property
     def kind(self) -> str:
@@ -158,7 +163,8 @@ class TaskModel:
         image = ImageFrames.from_core(core.image) if core.image is not None else None
         workspace = (core.workspace.lo, core.workspace.hi) if core.workspace is not None else None
         out = cls(model, [FrameSpec.from_core(f) for f in core.frames], "image" if image is not None else "known",
-                  image, json.loads(core.info_json), core.name, core.yaw_order, workspace)
+                  image, json.loads(core.info_json), core.name, core.yaw_order, workspace,
+                  [Obstacle.from_core(o) for o in core.obstacles])
         out._core = core
         return out
 

@@ -147,6 +147,53 @@ TEST_CASE("a task model with a workspace refuses a path far beyond it, and keeps
   CHECK_THROWS_WITH(TaskModel::from_bytes(join(header, arrays)), Contains("workspace"));
 }
 
+TEST_CASE("a task model keeps its paths out of its obstacles where they are found, and keeps them in its file") {
+  const TaskModel plain = known_model();
+  const std::map<std::string, Eigen::Vector3d> frames{{"start", {0.02, -0.01, 0.3}}, {"goal", {1.0, 0.05, -0.2}}};
+  const TaskPath free = plain.reproduce(plain.given(frames));
+  // An obstacle whose lead stands at the middle of the free path, its centre 1 cm off the lead in
+  // the lead's own frame (turned by pi/2: 1 cm along world y).
+  const Eigen::Index mid = free.values.rows() / 2;
+  const Eigen::Vector3d lead(free.values(mid, 1), free.values(mid, 2) - 0.01, M_PI / 2);
+  const Obstacle post{FrameSpec{"post", FrameSpec::Kind::Known, true, -1, Eigen::Vector2d::Zero()},
+                      KeepOut{Eigen::Vector2d(0.01, 0.0), 0.05}};
+  const TaskModel tm(std::get<TPGMM>(plain.model()), plain.frames(), 0, std::nullopt, "two-frame", "{}", std::nullopt,
+                     {post});
+  auto with = frames;
+  with["post"] = lead;
+  const LocatedFrames found = tm.given(with);
+  REQUIRE(found.obstacles.rows() == 1);
+  const TaskPath kept = tm.reproduce(found);
+  const Eigen::Vector2d centre(lead.x(), lead.y() + 0.01);
+  const Eigen::VectorXd d = (kept.values.middleCols(1, 2).rowwise() - centre.transpose()).rowwise().norm();
+  CHECK(d.minCoeff() >= 0.05 - 1e-9);
+  const Eigen::VectorXd d_free = (free.values.middleCols(1, 2).rowwise() - centre.transpose()).rowwise().norm();
+  REQUIRE(d_free.minCoeff() < 0.02);  // the free path ran through it
+  for (Eigen::Index i = 0; i < d.size(); ++i)
+    if (d_free(i) >= 0.05) CHECK(kept.values.row(i) == free.values.row(i));  // outside: untouched
+  // Not in the scene (not given): the path is the free one.
+  CHECK(tm.reproduce(tm.given(frames)).values == free.values);
+  LocatedFrames wrong = found;
+  wrong.obstacles = Eigen::MatrixX3d::Zero(2, 3);
+  CHECK_THROWS_WITH(tm.reproduce(wrong), Contains("obstacle poses"));
+  // The file keeps it; an edited radius is refused by name.
+  const TaskModel back = TaskModel::from_bytes(tm.to_bytes());
+  REQUIRE(back.obstacles().size() == 1);
+  CHECK(back.obstacles()[0].frame.name == "post");
+  CHECK(back.obstacles()[0].keep_out.centre == post.keep_out.centre);
+  CHECK(std::isinf(back.obstacles()[0].keep_out.top));
+  CHECK(back.reproduce(back.given(with)).values == kept.values);
+  auto [header, arrays] = split(tm.to_bytes());
+  CHECK(header["obstacles"][0]["top"].is_null());
+  header["obstacles"][0]["radius"] = -1.0;
+  CHECK_THROWS_WITH(TaskModel::from_bytes(join(header, arrays)), Contains("obstacle 'post'"));
+  CHECK(TaskModel::from_bytes(plain.to_bytes()).obstacles().empty());  // files without any
+  const Obstacle clash{FrameSpec{"goal", FrameSpec::Kind::Known, true, -1, Eigen::Vector2d::Zero()}, KeepOut{}};
+  CHECK_THROWS_WITH(TaskModel(std::get<TPGMM>(plain.model()), plain.frames(), 0, std::nullopt, "x", "{}",
+                              std::nullopt, {clash}),
+                    Contains("appears twice"));
+}
+
 TEST_CASE("task model file: round trip byte for byte; truncation, edits and newer versions refused by name") {
   const TaskModel tm = known_model();
   const fs::path dir = fs::temp_directory_path() / ("genlfd-task-model-" + std::to_string(::getpid()));

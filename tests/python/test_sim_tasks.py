@@ -156,6 +156,13 @@ def test_every_task_evaluates_end_to_end_with_one_table(capsys):
     assert "thesis (Table 3.4)" in out
     # the hand is found by the hand detector, not by keypoints on its outline (its fingers move)
     assert "hand" in data["tasks"]["handover"]["learnt"]["frames"]
+    # nobody declared the obstacle: training found it from the demonstrations' detours, and kept
+    # out of nothing in the tasks that have none (their distractors never made a path go round)
+    kept_out = data["tasks"]["obstacle"]["learnt"]["obstacles"]
+    assert [o["on"] for o in kept_out.values()] == ["obstacle"]
+    assert 0.10 < next(iter(kept_out.values()))["clearance_m"] < 0.16  # the teacher's 0.13 m, seen from its keypoints
+    for name in ("pick-and-place", "sorting", "handover", "glue-spine", "occlusion"):
+        assert data["tasks"][name]["learnt"]["obstacles"] == {}, name
 
 
 def test_every_scene_of_the_obstacle_tasks_can_be_drawn():

@@ -33,6 +33,7 @@
 #include "genlfd/camera.hpp"
 #include "genlfd/frame.hpp"
 #include "genlfd/groups.hpp"
+#include "genlfd/keep_out.hpp"
 #include "genlfd/localisation.hpp"
 #include "genlfd/matching.hpp"
 #include "genlfd/ring_tpgmm.hpp"
@@ -62,6 +63,14 @@ struct FrameSpec {
 };
 std::string to_string(FrameSpec::Kind kind);  ///< "known" | "group" | "hand"
 
+/// An object the paths keep out of (keep_out.hpp): found in a new scene like a model frame, but
+/// not one of the TP-GMM's frames, so it shapes the path only where it stands in the way.
+/// train() finds obstacles among the candidate frames the path does not depend on.
+struct Obstacle {
+  FrameSpec frame;   ///< how it is found: a group (image models) or a name (known models); anchor unused
+  KeepOut keep_out;  ///< its circle, centred in the lead frame
+};
+
 /// What finds the image frames again: the training images' candidate frames and groups.
 struct ImageFrameSet {
   vision::CandidateFrames frames;
@@ -81,6 +90,9 @@ struct LocatedFrames {
   std::vector<std::string> names;
   Eigen::MatrixX3d poses;  ///< (P, 3) lead poses: x, y (metres), angle (radians)
   std::vector<char> seen;  ///< found directly; false: inferred through the lead's group
+  /// (K, 3) lead poses of the model's obstacles, a NaN row where one is not in the scene (it then
+  /// keeps nothing out); no rows: none looked for.
+  Eigen::MatrixX3d obstacles;
 };
 
 /// A reproduced path.
@@ -124,8 +136,10 @@ public:
   /// @throws InvalidInput when the parts disagree (frame counts, groups out of range, layout)
   /// @param workspace where the demonstrated paths ran; reproduce() refuses paths far beyond it
   ///        (none: no such check, as in files written before it existed)
+  /// @param obstacles objects every reproduction keeps out of (none in files written before them)
   TaskModel(TaskGMM model, std::vector<FrameSpec> frames, int yaw_order, std::optional<ImageFrameSet> image,
-            std::string name = "", std::string info_json = "{}", std::optional<Workspace> workspace = std::nullopt);
+            std::string name = "", std::string info_json = "{}", std::optional<Workspace> workspace = std::nullopt,
+            std::vector<Obstacle> obstacles = {});
 
   /// @throws ModelFormatError naming the file and what is wrong (missing, truncated, edited,
   ///         newer version, inconsistent parts); InvalidInput for a folder or a FIFO
@@ -144,7 +158,8 @@ public:
   ///         (an unknown name, or an image model)
   LocatedFrames given(const std::map<std::string, Eigen::Vector3d>& poses) const;
 
-  /// The TP-GMR path on the training time grid, or at times @p t (inside the trained range).
+  /// The TP-GMR path on the training time grid, or at times @p t (inside the trained range), kept
+  /// out of every obstacle found (keep_out(): stretches inside a circle pushed out onto it).
   /// @throws InvalidInput for times outside the trained range, a wrong number of frames, or a
   ///         path beyond the workspace's reach margin (naming the sample and the box)
   TaskPath reproduce(const LocatedFrames& frames) const;
@@ -169,6 +184,7 @@ public:
   const std::string& name() const { return name_; }
   const std::string& info_json() const { return info_json_; }
   const std::optional<Workspace>& workspace() const { return workspace_; }
+  const std::vector<Obstacle>& obstacles() const { return obstacles_; }
   std::vector<std::string> columns() const;  ///< the model's data columns
 
   /// Layout of the model's data for a yaw order: (t, x, y, z, g), yaw (cos, sin) spatial too.
@@ -176,6 +192,7 @@ public:
 
 private:
   LocatedFrames locate_groups(const cv::Mat& image, const cv::Mat& depth, LocatedFrames out) const;
+  void keep_out_obstacles(Eigen::MatrixXd& values, const Eigen::MatrixX3d& poses) const;
 
   TaskGMM model_;
   std::vector<FrameSpec> frames_;
@@ -184,10 +201,12 @@ private:
   std::string name_;
   std::string info_json_;
   std::optional<Workspace> workspace_;
+  std::vector<Obstacle> obstacles_;
   std::optional<Camera> camera_;
   std::vector<int> group_ids_;  // relevant groups in model order
   // Strict (the original's test-time ratio) and loose (retry) localisers; built once, const.
   std::optional<vision::Localiser> strict_, loose_;
+  std::vector<vision::Localiser> obstacle_strict_, obstacle_loose_;  // one each per group obstacle
 };
 
 /// The camera of a genlfd.Camera.to_dict() JSON text. @throws ModelFormatError naming the field

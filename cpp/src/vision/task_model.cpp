@@ -96,14 +96,16 @@ void refuse_beyond_reach(const Eigen::MatrixXd& values, const Workspace& w) {
 }  // namespace
 
 TaskModel::TaskModel(TaskGMM model, std::vector<FrameSpec> frames, int yaw_order, std::optional<ImageFrameSet> image,
-                     std::string name, std::string info_json, std::optional<Workspace> workspace)
+                     std::string name, std::string info_json, std::optional<Workspace> workspace,
+                     std::vector<Obstacle> obstacles)
     : model_(std::move(model)),
       frames_(std::move(frames)),
       yaw_order_(yaw_order),
       image_(std::move(image)),
       name_(std::move(name)),
       info_json_(std::move(info_json)),
-      workspace_(std::move(workspace)) {
+      workspace_(std::move(workspace)),
+      obstacles_(std::move(obstacles)) {
   if (yaw_order_ < 0 || yaw_order_ > 12) throw InvalidInput("yaw_order must be 0-12, got " + std::to_string(yaw_order_));
   if (workspace_ && !(workspace_->lo.allFinite() && workspace_->hi.allFinite() &&
                       (workspace_->lo.array() <= workspace_->hi.array()).all()))
@@ -125,6 +127,17 @@ TaskModel::TaskModel(TaskGMM model, std::vector<FrameSpec> frames, int yaw_order
     (f.kind == FrameSpec::Kind::Known ? any_known : any_image) = true;
   }
   if (any_known && any_image) throw InvalidInput("TaskModel: mixes known frames with image frames");
+  for (const auto& o : obstacles_) {
+    const std::string who = "TaskModel: obstacle '" + o.frame.name + "'";
+    if (!seen_names.insert(o.frame.name).second) throw InvalidInput(who + ": the name appears twice");
+    if (o.frame.kind == FrameSpec::Kind::Hand) throw InvalidInput(who + ": a hand is no obstacle");
+    if ((o.frame.kind == FrameSpec::Kind::Known) != !image_.has_value())
+      throw InvalidInput(who + (image_ ? ": an image model finds obstacles as groups" : ": a known-frame model names its obstacles"));
+    const KeepOut& k = o.keep_out;
+    if (!k.centre.allFinite() || !std::isfinite(k.radius) || k.radius < 0 || std::isnan(k.top) || !k.side.allFinite())
+      throw InvalidInput(who + ": its keep-out needs a finite centre and side, a finite radius >= 0 and a top "
+                               "(inf: unknown)");
+  }
   if (any_image != image_.has_value())
     throw InvalidInput(any_image ? "TaskModel: image frames need the training images' frames and groups"
                                  : "TaskModel: a known-frame model has no image frames");
@@ -149,6 +162,16 @@ TaskModel::TaskModel(TaskGMM model, std::vector<FrameSpec> frames, int yaw_order
     loose.ratio = kRetryRatio;
     loose.min_inliers = kRetryMinInliers;
     loose_.emplace(im.frames, im.groups, im.poses, group_ids_, loose);
+  }
+  for (const auto& o : obstacles_) {
+    if (o.frame.group < 0 || o.frame.group >= im.groups.n_groups())
+      throw InvalidInput("TaskModel: obstacle '" + o.frame.name + "' names group " + std::to_string(o.frame.group) +
+                         ", there are " + std::to_string(im.groups.n_groups()));
+    vision::LocaliserOptions loose = im.localiser;
+    loose.ratio = kRetryRatio;
+    loose.min_inliers = kRetryMinInliers;
+    obstacle_strict_.emplace_back(im.frames, im.groups, im.poses, std::vector<int>{o.frame.group}, im.localiser);
+    obstacle_loose_.emplace_back(im.frames, im.groups, im.poses, std::vector<int>{o.frame.group}, loose);
   }
 }
 
@@ -200,10 +223,18 @@ std::vector<Frame> task_parameters(const std::vector<FrameSpec>& specs, int yaw_
 LocatedFrames TaskModel::given(const std::map<std::string, Eigen::Vector3d>& poses) const {
   if (image_) throw InvalidInput("this task model finds its frames in an image; give the new scene's image");
   const auto names = frame_names();
+  auto is_obstacle = [&](const std::string& n) {
+    return std::any_of(obstacles_.begin(), obstacles_.end(), [&](const Obstacle& o) { return o.frame.name == n; });
+  };
   for (const auto& [name, pose] : poses)
-    if (std::find(names.begin(), names.end(), name) == names.end())
+    if (std::find(names.begin(), names.end(), name) == names.end() && !is_obstacle(name))
       throw InvalidInput("unknown frame name '" + name + "'; this model's frames are " + joined(names));
-  LocatedFrames out{names, Eigen::MatrixX3d(names.size(), 3), std::vector<char>(names.size(), 1)};
+  LocatedFrames out{names, Eigen::MatrixX3d(names.size(), 3), std::vector<char>(names.size(), 1),
+                    Eigen::MatrixX3d::Constant(static_cast<Eigen::Index>(obstacles_.size()), 3, NAN)};
+  for (size_t k = 0; k < obstacles_.size(); ++k) {  // an obstacle not given is not in the scene
+    const auto it = poses.find(obstacles_[k].frame.name);
+    if (it != poses.end()) out.obstacles.row(static_cast<Eigen::Index>(k)) = it->second.transpose();
+  }
   std::vector<std::string> missing;
   for (size_t p = 0; p < names.size(); ++p) {
     const auto it = poses.find(names[p]);
@@ -229,8 +260,9 @@ LocatedFrames TaskModel::locate(const cv::Mat& image, const cv::Mat& depth) cons
   if (!depth.empty() && (depth.channels() != 1 || (depth.type() != CV_32F && depth.type() != CV_64F) ||
                          depth.size() != image.size()))
     throw InvalidInput("depth must be a one-channel float image (metres) of the image's size");
-  LocatedFrames out{frame_names(), Eigen::MatrixX3d::Zero(frames_.size(), 3), std::vector<char>(frames_.size(), 1)};
-  if (!group_ids_.empty()) out = locate_groups(image, depth, std::move(out));
+  LocatedFrames out{frame_names(), Eigen::MatrixX3d::Zero(frames_.size(), 3), std::vector<char>(frames_.size(), 1),
+                    Eigen::MatrixX3d::Constant(static_cast<Eigen::Index>(obstacles_.size()), 3, NAN)};
+  if (!group_ids_.empty() || !obstacles_.empty()) out = locate_groups(image, depth, std::move(out));
   for (size_t p = 0; p < frames_.size(); ++p) {
     if (frames_[p].kind != FrameSpec::Kind::Hand) continue;
     if (image.channels() != 3) throw InvalidInput("the hand frame needs a colour (BGR) image");
@@ -259,6 +291,17 @@ LocatedFrames TaskModel::locate_groups(const cv::Mat& image, const cv::Mat& dept
   } else {
     world = vision::keypoint_world_poses(*camera_, kps, im.z);
   }
+  // Obstacles first, each on its own: one that is not in the scene keeps nothing out.
+  for (size_t k = 0; k < obstacles_.size(); ++k) {
+    for (const auto* localiser : {&obstacle_strict_[k], &obstacle_loose_[k]}) {
+      try {
+        out.obstacles.row(static_cast<Eigen::Index>(k)) = localiser->localise(kps, world).poses.row(0);
+        break;
+      } catch (const FrameNotFound&) {
+      }
+    }
+  }
+  if (!strict_) return out;
   vision::Localisation loc;
   try {
     loc = strict_->localise(kps, world);
@@ -279,6 +322,25 @@ LocatedFrames TaskModel::locate_groups(const cv::Mat& image, const cv::Mat& dept
     out.seen[p] = loc.seen[static_cast<size_t>(k)];
   }
   return out;
+}
+
+void TaskModel::keep_out_obstacles(Eigen::MatrixXd& values, const Eigen::MatrixX3d& poses) const {
+  if (poses.rows() == 0) return;
+  if (poses.rows() != static_cast<Eigen::Index>(obstacles_.size()))
+    throw InvalidInput("expected " + std::to_string(obstacles_.size()) + " obstacle poses (NaN rows for one not in the "
+                       "scene) or none, got " + std::to_string(poses.rows()));
+  // Pushed out of one circle, a stretch may enter another's: a few rounds settle obstacles that
+  // stand apart; circles that overlap keep the last word.
+  for (int round = 0; round < 3; ++round) {
+    int moved = 0;
+    for (size_t k = 0; k < obstacles_.size(); ++k) {
+      const Eigen::Vector3d lead = poses.row(static_cast<Eigen::Index>(k)).transpose();
+      if (!lead.allFinite()) continue;
+      const KeepOut& ko = obstacles_[k].keep_out;
+      moved += genlfd::keep_out(values.middleCols(1, 3), ko.world_centre(lead), ko.radius, ko.top, ko.side);
+    }
+    if (!moved) break;
+  }
 }
 
 TaskPath TaskModel::reproduce(const LocatedFrames& frames) const { return reproduce(frames, tpgmm().time_grid()); }
@@ -306,6 +368,7 @@ TaskPath TaskModel::reproduce(const LocatedFrames& frames, const Eigen::RowVecto
   out.values.col(4) = out.values.col(4).cwiseMax(0.0).cwiseMin(1.0);
   if (yaw_order_)
     for (Eigen::Index i = 0; i < t.size(); ++i) out.values(i, 5) = std::atan2(r.means(5, i), r.means(4, i)) / yaw_order_;
+  keep_out_obstacles(out.values, frames.obstacles);
   out.covariances = std::move(r.covariances);
   out.frames = frames;
   if (workspace_) refuse_beyond_reach(out.values, *workspace_);

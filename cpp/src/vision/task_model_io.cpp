@@ -336,6 +336,18 @@ std::string TaskModel::to_bytes() const {
     frames.push_back(jf);
   }
   doc["frames"] = {{"source", image_ ? "image" : "known"}, {"list", frames}};
+  if (!obstacles_.empty()) {
+    json list = json::array();
+    for (const auto& o : obstacles_) {
+      json jo = {{"name", o.frame.name}, {"kind", to_string(o.frame.kind)},
+                 {"centre", {o.keep_out.centre.x(), o.keep_out.centre.y()}}, {"radius", o.keep_out.radius},
+                 {"side", {o.keep_out.side.x(), o.keep_out.side.y()}},
+                 {"top", std::isfinite(o.keep_out.top) ? json(o.keep_out.top) : json(nullptr)}};  // null: unknown
+      if (o.frame.kind == FrameSpec::Kind::Group) jo["group"] = o.frame.group;
+      list.push_back(jo);
+    }
+    doc["obstacles"] = list;
+  }
   const std::string model_text =
       std::visit([](const auto& m) -> std::string {
         if constexpr (std::is_same_v<std::decay_t<decltype(m)>, RingTPGMM>) return ring_model_to_json(m);
@@ -429,9 +441,32 @@ TaskModel TaskModel::from_bytes(const std::string& bytes, const std::string& sou
     workspace = Workspace{r.vector(r.key(w, "workspace", "lo"), "workspace.lo", 3),
                           r.vector(r.key(w, "workspace", "hi"), "workspace.hi", 3)};
   }
+  std::vector<Obstacle> obstacles;  // optional: files written before them have none
+  if (doc.contains("obstacles")) {
+    const json& jo = r.array(doc["obstacles"], "obstacles", -1);
+    for (size_t i = 0; i < jo.size(); ++i) {
+      const std::string w = "obstacles[" + std::to_string(i) + "]";
+      Obstacle o;
+      o.frame.name = r.string(r.key(jo[i], w, "name"), w + ".name");
+      const std::string kind = r.string(r.key(jo[i], w, "kind"), w + ".kind");
+      if (kind == "group")
+        o.frame.kind = FrameSpec::Kind::Group, o.frame.group = r.integer(r.key(jo[i], w, "group"), w + ".group", 0);
+      else if (kind == "known")
+        o.frame.kind = FrameSpec::Kind::Known;
+      else
+        r.fail(w + ".kind", "expected \"group\" or \"known\", got \"" + kind + "\"");
+      o.keep_out.centre = r.vector(r.key(jo[i], w, "centre"), w + ".centre", 2);
+      o.keep_out.radius = r.number(r.key(jo[i], w, "radius"), w + ".radius");
+      o.keep_out.side = r.vector(r.key(jo[i], w, "side"), w + ".side", 2);
+      const json& top = r.key(jo[i], w, "top");
+      o.keep_out.top = top.is_null() ? INFINITY : r.number(top, w + ".top");
+      obstacles.push_back(std::move(o));
+    }
+  }
   try {
     return TaskModel(std::move(model), std::move(specs), yaw_order, std::move(image),
-                     r.string(r.key(doc, "top level", "name"), "name"), training.dump(), std::move(workspace));
+                     r.string(r.key(doc, "top level", "name"), "name"), training.dump(), std::move(workspace),
+                     std::move(obstacles));
   } catch (const InvalidInput& e) {
     throw ModelFormatError(source + ": " + e.what());
   }

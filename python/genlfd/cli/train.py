@@ -92,6 +92,13 @@ def print_summary(s: dict) -> None:
             f"{n} " + (f"orientation-less, anchored at ({s['anchors_m'][n][0] * 1000:.1f}, "
                        f"{s['anchors_m'][n][1] * 1000:.1f}) mm in its lead frame" if olf else "oriented")
             for n, olf in s["orientation_less"].items()))
+    if s.get("obstacle_choice"):
+        kept = [o for o in s["obstacle_choice"] if o["kept"]]
+        print(f"obstacles, judged on held-out demonstrations ({len(s['obstacle_choice'])} other frames): " + (
+            "; ".join(f"{o['frame']} kept out at {o['clearance_m'] * 1000:.0f} mm (held-out error "
+                      f"{o['held_out_d_total'] * 1000:.1f} -> {o['with_keep_out'] * 1000:.1f} mm; in the way of "
+                      f"{sum(o['in_the_way'])} of {len(o['in_the_way'])} demonstrations)" for o in kept)
+            or "none: no path kept its distance from another object"))
     if s.get("yaw_order"):
         print(f"gripper yaw learnt, the same every {360 // s['yaw_order']} degrees (yaw order {s['yaw_order']})")
     if "olf_flags" in s:

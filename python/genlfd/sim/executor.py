@@ -184,7 +184,7 @@ class Executor:
         s = self.scene
         start = s.tcp_position()
         k = np.linspace(0.0, 1.0, APPROACH_SAMPLES + 1)[1:, None]
-        approach = start + (arr[0, 1:4] - start) * (k * k * (3 - 2 * k))
+        approach = approach_from_above(start, arr[0, 1:4], k)
         targets = np.vstack([approach, arr[:, 1:4]])
         closed = np.concatenate([np.full(APPROACH_SAMPLES, arr[0, 4] >= 0.5), arr[:, 4] >= 0.5])
         turn = HOME_YAW + (yaws[0] - HOME_YAW) * (k[:, 0] * k[:, 0] * (3 - 2 * k[:, 0]))
@@ -248,6 +248,28 @@ class Executor:
             if np.linalg.norm(pos - s.tcp_position()) > 0.03 + 0.025:
                 lost = True
         return held_body, held, lost
+
+
+def approach_from_above(start: np.ndarray, goal: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """TCP targets (len(k), 3) from ``start`` to ``goal`` at the fractions ``k`` (0..1, (n, 1)):
+    across at the higher of the two heights, then straight down (or up) to the goal, each leg
+    eased in and out. The path a model plans begins where the demonstrations began; the way there
+    from home is the robot's, and a straight diagonal from home cut through tall objects between
+    (measured: a 28 cm obstacle beside the picked cube was hit before the path began)."""
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    high = max(start[2], goal[2])
+    across = np.array([goal[0], goal[1], high]) - np.array([start[0], start[1], start[2]])
+    legs = (np.linalg.norm(across), abs(high - goal[2]))
+    split = legs[0] / sum(legs) if sum(legs) > 0 else 1.0
+    out = np.empty((len(k), 3))
+    for i, f in enumerate(np.asarray(k, float).reshape(-1)):
+        if f <= split and split > 0:
+            u = f / split
+            out[i] = start + across * (u * u * (3 - 2 * u))
+        else:
+            u = (f - split) / (1 - split) if split < 1 else 1.0
+            out[i] = np.array([goal[0], goal[1], high + (goal[2] - high) * (u * u * (3 - 2 * u))])
+    return out
 
 
 def executable_yaw(path: np.ndarray, period: Optional[float], home: float = HOME_YAW) -> np.ndarray:

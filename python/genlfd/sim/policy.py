@@ -47,8 +47,9 @@ class LeadPosePolicy:
     def __init__(self, task_model: TaskModel):
         self.task_model = task_model
 
-    def plan(self, lead_poses) -> Plan:
-        return plan_from_leads(self.task_model, lead_poses)
+    def plan(self, lead_poses, obstacles=None) -> Plan:
+        """``obstacles``: the model's obstacles' lead poses (K, 3), NaN rows where absent."""
+        return plan_from_leads(self.task_model, lead_poses, obstacles)
 
 
 class FixedPathPolicy:

@@ -60,13 +60,18 @@ def contenders(task, task_model, folder) -> tuple:
     if task_model.source == "image":
         camera = CameraPolicy(task_model)
         planners["model"] = lambda scene: camera.plan
-        planners["oracle"] = lambda scene: (lambda obs: leads.plan(_true_leads(truth, scene, obs)))
+        planners["oracle"] = lambda scene: (lambda obs: leads.plan(_true_leads(truth, scene, obs),
+                                                                   truth.true_obstacles(scene)))
     else:
         names = task_model.frame_names
+        obstacles = [o.frame.name for o in task_model.obstacles]
 
         def known(scene):  # read when planning, after the scene is placed
+            def pose(n):
+                return (*scene.object_pose(n)[0][:2], scene.object_pose(n)[1])
+
             def plan(obs):
-                return leads.plan([(*scene.object_pose(n)[0][:2], scene.object_pose(n)[1]) for n in names])
+                return leads.plan([pose(n) for n in names], [pose(n) for n in obstacles])
 
             return plan
 
@@ -177,6 +182,8 @@ def learnt(summary: dict, truth) -> dict:
             "orientation_less": summary.get("orientation_less", {}),
             "anchors_m": summary.get("anchors_m", {}),
             "yaw_order": summary.get("yaw_order", 0),
+            "obstacles": {o["frame"]: {"on": owner, "clearance_m": o["radius_m"]}
+                          for o, owner in zip(summary.get("obstacles", []), truth.describe_obstacles())},
             "leads": len(summary.get("leads", [])) or None,
             "candidate_frames": summary.get("candidate_frames")}
 
@@ -291,7 +298,9 @@ def frames_line(result: dict) -> str:
               else "given as the objects' true poses (--frames known)")
     yaw = info.get("yaw_order")
     yaw_text = f"; gripper yaw learnt, symmetric every {360 // yaw} degrees" if yaw else ""
-    return f"frames {source}: {', '.join(parts)}{yaw_text}"
+    obstacles = "".join(f"; kept out of {name} (on the {o['on']}) by {o['clearance_m'] * 1000:.0f} mm"
+                        for name, o in info.get("obstacles", {}).items())
+    return f"frames {source}: {', '.join(parts)}{yaw_text}{obstacles}"
 
 
 def failure_rows(result: dict) -> list[list]:

@@ -65,6 +65,13 @@ class FrameTruth:
                 continue
             self.owners.append(self._owner(spec.name, leads[:, g], tr.known_frames or {}))
             g += 1
+        self.obstacle_owners = []  # the same for the model's obstacles
+        for o in task_model.obstacles:
+            if o.frame.kind == "group":
+                lead = task_model.image.groups.lead_poses([o.frame.group])[:, 0]
+            else:
+                lead = np.stack([np.asarray(tr.known_frames[o.frame.name][m], float)[[0, 1, 3]] for m in range(len(tr))])
+            self.obstacle_owners.append(self._owner(o.frame.name, lead, tr.known_frames or {}))
 
     def _owner(self, name, lead, known) -> FrameOwner:
         best = None
@@ -96,8 +103,17 @@ class FrameTruth:
 
     def true_leads(self, scene) -> np.ndarray:
         """True pose (P, 3) of every model frame's lead in the scene (NaN where unknown)."""
-        out = np.full((len(self.owners), 3), np.nan)
-        for p, o in enumerate(self.owners):
+        return self._true(self.owners, scene)
+
+    def true_obstacles(self, scene) -> np.ndarray:
+        """True pose (K, 3) of every model obstacle's lead in the scene (NaN where unknown: the
+        oracle then keeps out of nothing there)."""
+        return self._true(self.obstacle_owners, scene)
+
+    @staticmethod
+    def _true(owners, scene) -> np.ndarray:
+        out = np.full((len(owners), 3), np.nan)
+        for p, o in enumerate(owners):
             if o.object == "static":
                 out[p] = o.offset
             elif o.object is not None:
@@ -116,6 +132,10 @@ class FrameTruth:
                          "position_m": float(np.hypot(*(found_poses[p, :2] - truth[p, :2]))),
                          "yaw_rad": float(angle_error(found_poses[p, 2], truth[p, 2]))})
         return rows
+
+    def describe_obstacles(self) -> list:
+        """The object each model obstacle sits on ('static', a task object, or 'distractor')."""
+        return [o.object or "distractor" for o in self.obstacle_owners]
 
     def describe(self) -> dict:
         """{frame: object it sits on ('static', a task object, or 'distractor')} for the summary."""

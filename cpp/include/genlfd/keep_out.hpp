@@ -1,0 +1,93 @@
+#pragma once
+/// @file keep_out.hpp
+/// Keep-outs: circles fixed to an object that the demonstrated paths never entered, learnt from
+/// the demonstrations and kept by every reproduction (thesis section 5.3 and its future work:
+/// an obstacle counts only when it is in the way).
+///
+/// A TP-GMM regresses a product of per-frame Gaussians, so it cannot say "keep this distance,
+/// but only when the object is in the way": fitted to demonstrations that go round an obstacle
+/// in some scenes and straight in others, it learns an average detour that is too small where
+/// the obstacle stands and needless where it does not. A keep-out says it directly. Its radius
+/// is the clearance the demonstrations kept from the object's centre where it was in their way;
+/// it is kept only when that pays in leave-one-out validation (judge_keep_out()): a distractor
+/// the paths merely never met gives a circle no held-out reproduction enters, and is dropped.
+///
+/// Reproduction pushes the stretches of a path that enter a circle out onto it (keep_out()), on
+/// the side of the centre the stretch already runs on, so a path beside the object is not touched.
+/// A keep-out is an upright cylinder from the table to the object's top: paths pass over a low
+/// object (a card, a flat distractor) without going round it. Where the object's height is not
+/// known (photos without depth) it is taken as unbounded.
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <vector>
+
+namespace genlfd {
+
+/// A circle fixed to an object's frame.
+struct KeepOut {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  ///< in the object's (lead) frame, metres
+  double radius = 0.0;                               ///< metres
+  /// World height of the object's top, metres (+inf: unknown). The keep-out acts on path samples
+  /// below top + radius, its clearance above the object as well as beside it.
+  double top = INFINITY;
+  /// The side the demonstrations went round on, as a world direction from the centre (the mean
+  /// of their unit directions to their closest approach; zero: no preference, the shorter arc).
+  /// A teacher rounds an obstacle on the side the robot can reach past it, which is fixed in the
+  /// robot's world, not in the object's frame (measured: on the far side the wrist hit it).
+  Eigen::Vector2d side = Eigen::Vector2d::Zero();
+
+  /// The centre in the world for a lead pose (x, y metres, angle rad).
+  Eigen::Vector2d world_centre(const Eigen::Vector3d& lead) const;
+};
+
+/// The least x-y distance to @p centre of the samples of a path (T, 3: x, y, z) below @p top;
+/// +inf when no sample is below it (the path passes over the object).
+/// @throws InvalidInput for an empty or non-finite path
+double closest_approach(const Eigen::Ref<const Eigen::MatrixXd>& xyz, const Eigen::Vector2d& centre,
+                        double top = INFINITY);
+
+/// Pushes every stretch of @p xyz (T, 3: x, y, z; x, y edited in place) that runs inside the
+/// circle (@p centre, @p radius) below top + radius out onto the circle. A stretch is moved across
+/// the arc between where it enters and leaves, on the side @p side points to when that arc is not
+/// much the longer (zero: the shorter arc), each sample in order along the stretch; its ends lie
+/// on the circle, so the path stays continuous. A stretch that holds the path's first or last
+/// sample, or that enters or leaves from above, is left alone: there the frames put the path
+/// (a target beside the object), not the keep-out.
+/// @returns the number of samples moved
+/// @throws InvalidInput for a negative or non-finite radius
+int keep_out(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& centre, double radius, double top = INFINITY,
+             const Eigen::Vector2d& side = Eigen::Vector2d::Zero());
+
+/// The leave-one-out case for one candidate object.
+struct KeepOutEvidence {
+  double radius = 0.0;  ///< the closest any demonstration came to the object's centre
+  /// The keep-out's radius: the mean closest approach of the demonstrations the object was in the
+  /// way of (radius when none was).
+  double clearance = 0.0;
+  /// KeepOut::side from the demonstrations the object was in the way of.
+  Eigen::Vector2d side = Eigen::Vector2d::Zero();
+  /// Per demonstration: its own closest approach, and its held-out reproduction's.
+  std::vector<double> demo_approach, held_out_approach;
+  /// Per demonstration: d_total of the held-out reproduction without and with the keep-out (whose
+  /// radius comes from the other demonstrations only).
+  std::vector<double> error_without, error_with;
+  double mean_without = 0.0, mean_with = 0.0;
+  double standard_error = 0.0;  ///< of the per-demonstration improvement
+  /// Demonstrations whose held-out reproduction entered the circle: the object was in their way.
+  std::vector<char> in_the_way;
+  /// The keep-out pays: its mean improvement exceeds one standard error and is positive.
+  bool kept = false;
+};
+
+/// Judges one candidate object by leave-one-out validation.
+/// @param demos (T_m, 3: x, y, z) each demonstration's path
+/// @param held_out (T_m, 3) each demonstration's reproduction by a model fitted without it
+/// @param centres the object's centre in each demonstration's scene (world x, y)
+/// @param top the object's top (world z)
+/// @throws InvalidInput if the counts or lengths disagree or fewer than 3 demonstrations are given
+KeepOutEvidence judge_keep_out(const std::vector<Eigen::MatrixXd>& demos, const std::vector<Eigen::MatrixXd>& held_out,
+                               const std::vector<Eigen::Vector2d>& centres, double top = INFINITY);
+
+}  // namespace genlfd

@@ -1,0 +1,122 @@
+// genlfd keep-outs (keep_out.hpp): the push onto the circle against hand-derived arcs, what is
+// left alone (path ends, stretches from above, paths over the object), and the leave-one-out
+// judgement on hand-built demonstrations with an obstacle in the way of some and a distractor.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "genlfd/errors.hpp"
+#include "genlfd/keep_out.hpp"
+
+using namespace genlfd;
+
+namespace {
+
+// A straight path along x at height z, from x0 to x1, at y = y0.
+Eigen::MatrixXd line(double y0, double z = 0.1, int T = 41, double x0 = -1.0, double x1 = 1.0) {
+  Eigen::MatrixXd p(T, 3);
+  for (int i = 0; i < T; ++i) p.row(i) << x0 + (x1 - x0) * i / (T - 1), y0, z;
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("keep_out moves a stretch inside the circle onto the minor arc, in order, on the side it runs") {
+  Eigen::MatrixXd p = line(0.05);
+  const Eigen::MatrixXd before = p;
+  const int moved = keep_out(p, Eigen::Vector2d::Zero(), 0.2);
+  // By hand: samples at x = -0.15 .. 0.15 (step 0.05) lie inside (x^2 + 0.05^2 < 0.04): 7 of them.
+  CHECK(moved == 7);
+  double angle = M_PI;
+  for (int i = 0; i < p.rows(); ++i) {
+    const double x = before(i, 0);
+    if (x * x + 0.0025 < 0.04 - 1e-12) {
+      CHECK(p.row(i).head<2>().norm() == Approx(0.2));  // on the circle
+      CHECK(p(i, 1) > 0.05);                            // round the path's own side (+y)
+      const double a = std::atan2(p(i, 1), p(i, 0));
+      CHECK(a < angle);  // in order along the arc, from the entry (x < 0) to the exit
+      angle = a;
+    } else {
+      CHECK(p.row(i) == before.row(i));
+    }
+  }
+  CHECK(p(20, 0) == Approx(0.0).margin(1e-12));  // the middle sample at the arc's middle, by symmetry
+  CHECK(p.col(2) == before.col(2));              // heights untouched
+  // The other side: a path at y = -0.05 goes round below.
+  Eigen::MatrixXd q = line(-0.05);
+  keep_out(q, Eigen::Vector2d::Zero(), 0.2);
+  CHECK(q(20, 1) == Approx(-0.2));
+  // A side learnt (-y) takes the path at y = +0.05 round below, the long way.
+  Eigen::MatrixXd r = line(0.05);
+  keep_out(r, Eigen::Vector2d::Zero(), 0.2, INFINITY, Eigen::Vector2d(0.0, -1.0));
+  CHECK(r(20, 1) == Approx(-0.2));
+  for (int i = 15; i <= 25; ++i) CHECK(r.row(i).head<2>().norm() >= 0.2 - 1e-12);
+}
+
+TEST_CASE("keep_out leaves alone a path beside the circle, over the object, or ending inside it") {
+  Eigen::MatrixXd beside = line(0.25);
+  CHECK(keep_out(beside, Eigen::Vector2d::Zero(), 0.2) == 0);
+  // Over the object: top 0.1 + radius 0.2 is below the path's 0.35.
+  Eigen::MatrixXd over = line(0.0, 0.35);
+  CHECK(keep_out(over, Eigen::Vector2d::Zero(), 0.2, 0.1) == 0);
+  Eigen::MatrixXd under = line(0.01, 0.25);  // below 0.1 + 0.2: kept out
+  CHECK(keep_out(under, Eigen::Vector2d::Zero(), 0.2, 0.1) > 0);
+  // A path that ends inside (its target beside the object) is the frames' to decide.
+  Eigen::MatrixXd ends = line(0.05, 0.1, 21, -1.0, 0.0);
+  const Eigen::MatrixXd ends0 = ends;
+  CHECK(keep_out(ends, Eigen::Vector2d::Zero(), 0.2) == 0);
+  CHECK(ends == ends0);
+  CHECK_THROWS_AS(keep_out(ends, Eigen::Vector2d::Zero(), -1.0), InvalidInput);
+  CHECK(closest_approach(line(0.3), Eigen::Vector2d(0.0, 0.0)) == Approx(0.3));
+  CHECK(std::isinf(closest_approach(line(0.0, 0.5), Eigen::Vector2d::Zero(), 0.2)));  // all above the top
+}
+
+TEST_CASE("a path through the centre goes round one side, continuously") {
+  Eigen::MatrixXd p = line(0.0);
+  keep_out(p, Eigen::Vector2d::Zero(), 0.21);
+  for (int i = 1; i < p.rows(); ++i) CHECK((p.row(i).head<2>() - p.row(i - 1).head<2>()).norm() < 0.22);
+  int up = 0, down = 0;
+  for (int i = 0; i < p.rows(); ++i) (p(i, 1) > 1e-9 ? up : (p(i, 1) < -1e-9 ? down : up)) += std::abs(p(i, 1)) > 1e-9;
+  CHECK((up == 0 || down == 0));
+  CHECK(up + down == 9);  // x = -0.2 .. 0.2 (step 0.05) lie inside
+}
+
+TEST_CASE("KeepOut::world_centre turns the centre with its lead") {
+  const KeepOut k{Eigen::Vector2d(0.1, 0.0), 0.2};
+  // By hand: R(pi/2) (0.1, 0) = (0, 0.1).
+  CHECK(k.world_centre(Eigen::Vector3d(1.0, 2.0, M_PI / 2)).isApprox(Eigen::Vector2d(1.0, 2.1), 1e-12));
+}
+
+TEST_CASE("judge_keep_out keeps an object the demonstrations went round, drops one they never met") {
+  // Five demonstrations along x; an obstacle on the line in three (the teacher goes round at 0.15
+  // on the -y side, its learnt side), beside it in two. The held-out reproductions run straight,
+  // as a model that averaged the detours away would.
+  const double clear = 0.15;
+  std::vector<Eigen::MatrixXd> demos, held;
+  std::vector<Eigen::Vector2d> obstacle, far;
+  const double xs[] = {-0.4, 0.3, 0.0, 0.5, -0.2};
+  const bool in_way[] = {true, false, true, true, false};
+  for (int m = 0; m < 5; ++m) {
+    const Eigen::Vector2d c(xs[m], in_way[m] ? 0.0 : -0.4);
+    Eigen::MatrixXd d = line(0.0);
+    if (in_way[m]) keep_out(d, c, clear, INFINITY, Eigen::Vector2d(0.0, -1.0));
+    demos.push_back(d);
+    held.push_back(line(0.0));
+    obstacle.push_back(c);
+    far.emplace_back(xs[m], 2.0);
+  }
+  const KeepOutEvidence e = judge_keep_out(demos, held, obstacle);
+  CHECK(e.kept);
+  CHECK(e.radius == Approx(clear));
+  CHECK(e.clearance == Approx(clear));
+  CHECK(e.in_the_way == std::vector<char>{1, 0, 1, 1, 0});
+  CHECK(e.mean_with < e.mean_without);
+  CHECK(e.side.y() < -0.99);  // every detour's closest point lies straight below its centre
+  CHECK(e.side.x() == Approx(0.0).margin(1e-9));
+  const KeepOutEvidence d = judge_keep_out(demos, held, far);
+  CHECK_FALSE(d.kept);
+  CHECK(d.mean_with == Approx(d.mean_without));
+  // A low object (top 0.05) under a path at 0.1: nothing beside it to learn.
+  CHECK_FALSE(judge_keep_out(demos, held, obstacle, -0.2).kept);
+  CHECK_THROWS_AS(judge_keep_out({demos[0], demos[1]}, {held[0], held[1]}, {obstacle[0], obstacle[1]}), InvalidInput);
+}
