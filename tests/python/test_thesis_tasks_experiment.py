@@ -22,3 +22,25 @@ def test_thesis_tasks_prints_a_table_and_the_json_the_issue_names(capsys):
     assert entry["thesis_d_total"] == 0.0097
     assert 0 < entry["demo6"]["d_total"] < 0.1 and "hand" in entry["demo6"]["frames"]
     assert "thesis d_total" in out and "handover" in out
+
+
+@pytest.mark.skipif(not (DATA / "obstacleavoid").is_dir(), reason="../shared/data not present")
+def test_obstacle_outlines_fit_their_images_and_no_demonstration_crosses_its_own():
+    """The committed outlines against the data they were marked on: each demonstration's path,
+    drawn through the task's camera, goes round the obstacle (the teacher did), while the straight
+    line from its start to its end would cross it in at least one image (the obstacle was in the way)."""
+    import numpy as np
+
+    from genlfd.demos import load_demonstrations
+    from genlfd.experiments.thesis_tasks import _crosses, _outlines
+
+    outlines = _outlines("obstacleavoid")
+    ds = load_demonstrations(DATA / "obstacleavoid")
+    assert sorted(outlines) == [f"demo_{i}.jpg" for i in ds.indices]
+    straight_crosses = 0
+    for pos, index in enumerate(ds.indices):
+        path = np.asarray(ds.paths[pos], float)[:, [list(ds.columns).index("x"), list(ds.columns).index("y")]]
+        assert not _crosses(path, ds.camera, outlines[f"demo_{index}.jpg"]), index
+        line = np.linspace(path[0], path[-1], 200)
+        straight_crosses += _crosses(line, ds.camera, outlines[f"demo_{index}.jpg"])
+    assert straight_crosses >= 1

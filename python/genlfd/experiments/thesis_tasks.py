@@ -36,6 +36,8 @@ def _default_data() -> Path:
 DATA = _default_data()
 # d_total (m) of the thesis: Table 3.3 with relevant frames (OF-OF tasks), Table 4.4 with OLF rings.
 THESIS_D_TOTAL = {"cubeinbox3OFOF": 0.0124, "handoverOFOF": 0.0236, "cubeinbox3": 0.0248, "handover": 0.0097}
+# The obstacle's outline in each image of a task, marked once (pixels of the full image).
+OUTLINES = {"obstacleavoid": Path(__file__).with_name("obstacleavoid-outlines.json")}
 # Held-out demonstrations a task's known_issues describe as broken (the image is of another scene).
 BROKEN = {"cubeinbox3OFOF": {2: "demo_2.jpg shows another scene than demo_2.csv (known_issues)"}}
 
@@ -56,20 +58,53 @@ def _fold(src: Path, dst: Path, training: list, validation: int) -> Path:
     return dst
 
 
-def _scores(folder: Path, **options) -> dict:
-    """Train with ``options`` (defaults otherwise), validate; distances or why there are none."""
+def _outlines(name: str) -> dict:
+    """{image file name: outline polygon (n, 2) pixels} of a task's obstacle, or {}."""
+    if name not in OUTLINES:
+        return {}
+    data = json.loads(OUTLINES[name].read_text())
+    return {k: np.asarray(v, np.float32) for k, v in data["outlines"].items()}
+
+
+def _crosses(path_xy: np.ndarray, camera, outline: np.ndarray) -> bool:
+    """Whether a path (T, 2 world x-y) enters an outline drawn on the image (points on the work
+    plane, seen through the task's camera)."""
+    import cv2
+
+    xyz = np.column_stack([path_xy, np.full(len(path_xy), camera.plane_z)])
+    return any(cv2.pointPolygonTest(outline, (float(u), float(v)), False) >= 0 for u, v in camera.world_to_pixel(xyz))
+
+
+def _scores(folder: Path, outlines: dict | None = None, **options) -> dict:
+    """Train with ``options`` (defaults otherwise), validate; distances or why there are none.
+    With ``outlines``, also whether the reproduced path (and the demonstration) crosses the
+    obstacle's outline in the validation image."""
+    from genlfd.demos import load_demonstrations
     from genlfd.errors import GenlfdError
-    from genlfd.pipeline import train, validate
+    from genlfd.pipeline import reproduce, train, validate
 
     try:
         task_model, summary = train(folder, **options)
         result = validate(folder, task_model)
     except GenlfdError as error:
         return {"d_total": None, "error": f"{type(error).__name__}: {error}"}
+    if outlines:
+        val = load_demonstrations(folder).validation_set()
+        outline = outlines.get(f"demo_{val.indices[0]}.jpg")  # the thesis folders' image names
+        if outline is not None:
+            try:
+                path, _ = reproduce(task_model, image=val.images[0])
+                crossed = _crosses(path[:, 1:3], val.camera, outline)
+            except GenlfdError:
+                crossed = None
+            truth = np.asarray(val.paths[0], float)[:, [list(val.columns).index(c) for c in ("x", "y")]]
+            summary["_crossing"] = {"crosses_obstacle": crossed, "demonstration_crosses": _crosses(truth, val.camera,
+                                                                                                   outline)}
     row = result["rows"][0]
     out = {k: row[k] for k in ("d_total", "d_start", "d_end")}
     out.update(frames=list(task_model.frame_names), leads=len(summary.get("leads", [])),
-               orientation_less=[k for k, v in summary.get("orientation_less", {}).items() if v])
+               orientation_less=[k for k, v in summary.get("orientation_less", {}).items() if v],
+               obstacles=[o["frame"] for o in summary.get("obstacles", [])], **summary.get("_crossing", {}))
     if row.get("not_found"):
         out["error"] = f"FrameNotFound: {row['not_found']}"
     return out
@@ -96,7 +131,8 @@ def run(args) -> dict:
         for name in names:
             folder = root / name
             ds = load_demonstrations(folder)
-            demo6 = _scores(folder)
+            outlines = _outlines(name)
+            demo6 = _scores(folder, outlines)
             every = demo6.get("leads") or 0
             all_frames = _scores(folder, n_relevant=every) if every > 0 else {"d_total": None}
             entry = {"demo6": demo6, "demo6_all_leads": all_frames, "thesis_d_total": THESIS_D_TOTAL.get(name),
@@ -107,9 +143,11 @@ def run(args) -> dict:
                     if held in BROKEN.get(name, {}):
                         continue
                     rest = [i for i in ds.indices if i != held]
-                    folds.append(_scores(_fold(folder, Path(tmp) / f"{name}-{held}", rest, held)))
+                    folds.append(_scores(_fold(folder, Path(tmp) / f"{name}-{held}", rest, held), outlines))
                 entry["loo"] = folds
                 entry["loo_mean"] = _mean(folds)
+                if outlines:
+                    entry["obstacle_crossings"] = sum(1 for f in folds if f.get("crosses_obstacle"))
             tasks[name] = entry
 
     def mm(v):
@@ -131,5 +169,12 @@ def run(args) -> dict:
         for f in [e["demo6"], *e.get("loo", [])]:
             if f.get("error"):
                 print(f"{name}: {f['error'][:160]}")
-    print("obstacleavoid: obstacle_crossings not measured (no hand-marked obstacle outline is committed yet)")
+    for name, e in tasks.items():
+        if "obstacle_crossings" in e:
+            folds = e["loo"]
+            print(f"{name}: {e['obstacle_crossings']} of {len(folds)} leave-one-out paths cross the obstacle's outline "
+                  f"(folds crossing: {[k + 1 for k, f in enumerate(folds) if f.get('crosses_obstacle')]}; "
+                  f"demonstrations crossing it themselves: "
+                  f"{[k + 1 for k, f in enumerate(folds) if f.get('demonstration_crosses')]}; "
+                  f"obstacles kept out of per fold: {[f.get('obstacles', []) for f in folds]})")
     return {"tasks": tasks, "wall_time_s": time.perf_counter() - start}
