@@ -78,6 +78,7 @@ if(GENLFD_BUILD_VISION)
   add_library(genlfd_vision STATIC
     cpp/src/vision/hands.cpp
     cpp/src/vision/keypoints.cpp
+    cpp/src/vision/working_resolution.cpp
     cpp/src/vision/matching.cpp
     cpp/src/vision/groups.cpp
     cpp/src/vision/localisation.cpp

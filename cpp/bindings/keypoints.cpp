@@ -43,21 +43,29 @@ void bind_keypoints(py::module_& root) {
       .def_readwrite("detector", &Keypoints::detector)
       .def_readwrite("image_width", &Keypoints::image_width)
       .def_readwrite("image_height", &Keypoints::image_height)
+      .def_readwrite("working_width", &Keypoints::working_width)
+      .def_readwrite("working_height", &Keypoints::working_height)
       .def("__len__", &Keypoints::size)
       .def("subset", &Keypoints::subset, py::arg("indices"));
 
   py::class_<KeypointDetector>(m, "KeypointDetector")
-      .def(py::init([](const std::string& detector, int max_keypoints, bool refine_angles, double blur_sigma) {
+      .def(py::init([](const std::string& detector, int max_keypoints, bool refine_angles, double blur_sigma,
+                       int max_working_side, int working_side, bool refine_positions) {
              DetectorOptions o;
              o.blur_sigma = blur_sigma;
              o.detector = detector_from_name(detector);
              o.max_keypoints = max_keypoints;
              o.refine_angles = refine_angles;
+             o.max_working_side = max_working_side;
+             o.working_side = working_side;
+             o.refine_positions = refine_positions;
              return KeypointDetector(o);
            }),
            // DetectorOptions' own defaults (keypoints.hpp), written once.
            py::arg("detector") = detector_name(kDetect.detector), py::arg("max_keypoints") = kDetect.max_keypoints,
-           py::arg("refine_angles") = kDetect.refine_angles, py::arg("blur_sigma") = kDetect.blur_sigma)
+           py::arg("refine_angles") = kDetect.refine_angles, py::arg("blur_sigma") = kDetect.blur_sigma,
+           py::arg("max_working_side") = kDetect.max_working_side, py::arg("working_side") = kDetect.working_side,
+           py::arg("refine_positions") = kDetect.refine_positions)
       .def(
           "detect",
           [](const KeypointDetector& d, const py::array& image) {
@@ -66,6 +74,24 @@ void bind_keypoints(py::module_& root) {
             return d.detect(view);
           },
           py::arg("image"))
+      .def(
+          "refine",
+          [](const KeypointDetector& d, const py::array& image, Keypoints& keypoints, const Eigen::VectorXi& indices) {
+            const cv::Mat view = image_view(image);
+            py::gil_scoped_release release;
+            return d.refine(view, keypoints, indices);
+          },
+          py::arg("image"), py::arg("keypoints"), py::arg("indices"))
+      .def(
+          "working_resolution",
+          [](const KeypointDetector& d, int width, int height) {
+            const WorkingResolution w = d.working_resolution(width, height);
+            return py::make_tuple(w.width, w.height);
+          },
+          py::arg("width"), py::arg("height"))
+      .def_property_readonly("max_working_side", [](const KeypointDetector& d) { return d.options().max_working_side; })
+      .def_property_readonly("working_side", [](const KeypointDetector& d) { return d.options().working_side; })
+      .def_property_readonly("refine_positions", [](const KeypointDetector& d) { return d.options().refine_positions; })
       .def_property_readonly("detector", [](const KeypointDetector& d) { return d.options().detector; })
       .def_property_readonly("max_keypoints", [](const KeypointDetector& d) { return d.options().max_keypoints; })
       .def_property_readonly("blur_sigma", [](const KeypointDetector& d) { return d.options().blur_sigma; })
@@ -110,6 +136,29 @@ void bind_keypoints(py::module_& root) {
       py::arg("keypoints"), py::arg("ratio") = kMatch.ratio, py::arg("mutual") = kMatch.mutual,
       py::arg("cycle_check") = kMatch.cycle_check, py::arg("reference") = kMatch.reference,
       py::arg("use_flann") = kMatch.use_flann, py::arg("seed") = kMatch.seed);
+  m.def(
+      "working_resolution",
+      [](int width, int height, int max_side, int target_side) {
+        const WorkingResolution w = working_resolution(width, height, max_side, target_side);
+        return py::make_tuple(w.width, w.height);
+      },
+      py::arg("width"), py::arg("height"), py::arg("max_side") = kMaxWorkingSide,
+      py::arg("target_side") = kWorkingSide);
+  m.def(
+      "refine_candidate_frames",
+      [](const CandidateFrames& frames, std::vector<Keypoints>& keypoints, const std::vector<py::array>& images,
+         const KeypointDetector& detector) {
+        std::vector<cv::Mat> views;
+        for (size_t m = 0; m < images.size(); ++m) views.push_back(image_view(images[m], "image " + std::to_string(m)));
+        CandidateFrames out = frames;
+        int moved = 0;
+        {
+          py::gil_scoped_release release;
+          moved = refine_candidate_frames(out, keypoints, views, detector);
+        }
+        return py::make_tuple(out, moved);
+      },
+      py::arg("frames"), py::arg("keypoints"), py::arg("images"), py::arg("detector"));
   m.def(
       "ratio_matches",
       [](const py::array& q, const py::array& t, double ratio) {

@@ -3,6 +3,8 @@
 /// Keypoints of one image: pixel position, orientation, response and descriptor (GENLFD.md 1.1).
 /// SIFT is the default (the thesis's SURF is not in OpenCV 4.6); ORB and AKAZE are selectable.
 
+#include "genlfd/working_resolution.hpp"
+
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
@@ -38,6 +40,15 @@ struct DetectorOptions {
   /// invariance can absorb; a light blur removes that (on the thesis's cube, 0 -> 3 frames
   /// matched in all five images) and drops table-grain keypoints, which also makes SIFT faster.
   double blur_sigma = 1.0;
+  /// Working resolution (working_resolution.hpp): an image whose longer side exceeds
+  /// max_working_side is detected reduced to working_side on its longer side; positions and sizes
+  /// come back in full-resolution pixels. 0 = always detect at full resolution. blur_sigma is in
+  /// working pixels.
+  int max_working_side = kMaxWorkingSide;
+  int working_side = kWorkingSide;
+  /// SIFT on a reduced image: KeypointDetector::refine() re-localises the keypoints it is given
+  /// at full resolution (refine_keypoint_positions()); false makes refine() do nothing.
+  bool refine_positions = true;
 };
 
 /// The refinement of DetectorOptions::refine_angles on keypoints of @p grey (8-bit). @p sigmas
@@ -55,8 +66,10 @@ struct Keypoints {
   Eigen::VectorXd sizes;       ///< (n) diameter of the keypoint's neighbourhood, pixels
   cv::Mat descriptors;         ///< (n, D): CV_32F for SIFT, CV_8U (binary) for ORB/AKAZE
   Detector detector = Detector::SIFT;
-  int image_width = 0;
+  int image_width = 0;   ///< the image's (full-resolution) size: the pixels' frame
   int image_height = 0;
+  int working_width = 0;  ///< size detection ran at (working_resolution.hpp); 0 = not recorded
+  int working_height = 0;
 
   int size() const { return static_cast<int>(pixels.rows()); }
   /// True for binary descriptors, compared with the Hamming distance.
@@ -74,7 +87,16 @@ public:
   /// @param image 8-bit grey, BGR or BGRA image. @throws InvalidInput if it is empty or not 8-bit.
   /// An image without texture gives an empty set, not an error; callers that need keypoints
   /// (matching) say so.
+  /// Detection runs at working_resolution(); the keypoints are in @p image's pixels.
   Keypoints detect(const cv::Mat& image) const;
+
+  /// The working resolution of a @p width x @p height image under these options.
+  WorkingResolution working_resolution(int width, int height) const;
+
+  /// Re-localises keypoints @p indices of @p keypoints (detected on @p image by detect()) at full
+  /// resolution, when they were detected on a reduced image by SIFT and refine_positions is on;
+  /// otherwise does nothing. @return how many moved.
+  int refine(const cv::Mat& image, Keypoints& keypoints, const Eigen::VectorXi& indices) const;
 
   const DetectorOptions& options() const { return options_; }
 

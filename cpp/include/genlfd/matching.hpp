@@ -81,6 +81,16 @@ struct CandidateFrames {
 /// different detectors, or if an image has no keypoints.
 CandidateFrames find_candidate_frames(const std::vector<Keypoints>& keypoints, const MatchOptions& options = {});
 
+/// Re-localises the keypoints that became frames at full resolution (KeypointDetector::refine(),
+/// working_resolution.hpp) and copies their new positions into @p frames' pixels: the frames, not
+/// every keypoint, set the task parameters, so only they pay for the full-resolution window.
+/// @param keypoints the sets @p frames was found from (updated in place)
+/// @param images the full-resolution images they were detected on, in the same order
+/// @return keypoints moved, over all images
+/// @throws InvalidInput if the counts or sizes disagree
+int refine_candidate_frames(CandidateFrames& frames, std::vector<Keypoints>& keypoints,
+                            const std::vector<cv::Mat>& images, const KeypointDetector& detector);
+
 /// One-directional ratio-test matches: for each query row, the index of its nearest train row if
 /// it passes the ratio test, else -1. Uses L2 for float descriptors, Hamming for binary ones.
 Eigen::VectorXi ratio_matches(const cv::Mat& query, const cv::Mat& train, double ratio);

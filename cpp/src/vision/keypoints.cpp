@@ -61,6 +61,8 @@ Keypoints Keypoints::subset(const Eigen::VectorXi& indices) const {
     out.sizes[i] = sizes[j];
     descriptors.row(j).copyTo(out.descriptors.row(i));
   }
+  out.working_width = working_width;
+  out.working_height = working_height;
   return out;
 }
 
@@ -151,6 +153,7 @@ KeypointDetector::KeypointDetector(DetectorOptions options) : options_(options) 
   if (options_.max_keypoints < 0) throw InvalidInput("max_keypoints must be >= 0 (0 = detector default)");
   if (!(options_.blur_sigma >= 0 && options_.blur_sigma <= 10))
     throw InvalidInput("blur_sigma must be in [0, 10] pixels, got " + std::to_string(options_.blur_sigma));
+  (void)vision::working_resolution(16, 16, options_.max_working_side, options_.working_side);  // checks the pair
   switch (options_.detector) {
     case Detector::SIFT: impl_ = cv::SIFT::create(options_.max_keypoints); break;
     case Detector::ORB: impl_ = cv::ORB::create(options_.max_keypoints > 0 ? options_.max_keypoints : 5000); break;
@@ -158,8 +161,23 @@ KeypointDetector::KeypointDetector(DetectorOptions options) : options_(options) 
   }
 }
 
+WorkingResolution KeypointDetector::working_resolution(int width, int height) const {
+  return vision::working_resolution(width, height, options_.max_working_side, options_.working_side);
+}
+
 Keypoints KeypointDetector::detect(const cv::Mat& image) const {
-  cv::Mat grey = to_grey(image, "image");
+  // An empty image is to_grey()'s error, not a size error.
+  const WorkingResolution wr = image.empty() ? WorkingResolution{} : working_resolution(image.cols, image.rows);
+  cv::Mat grey;
+  if (wr.reduced()) {
+    // Reduce before converting to grey: the colour conversion of a 12 MP image costs as much as
+    // its reduction. INTER_AREA averages whole pixels, like a coarser sensor would.
+    cv::Mat small;
+    cv::resize(image, small, cv::Size(wr.width, wr.height), 0, 0, cv::INTER_AREA);
+    grey = to_grey(small, "image");
+  } else {
+    grey = to_grey(image, "image");
+  }
   if (options_.blur_sigma > 0) {
     cv::Mat blurred;
     cv::GaussianBlur(grey, blurred, cv::Size(), options_.blur_sigma);
@@ -191,7 +209,36 @@ Keypoints KeypointDetector::detect(const cv::Mat& image) const {
   if (options_.refine_angles && options_.detector == Detector::SIFT && n > 0)
     refine_keypoint_angles(grey, out.pixels, out.sizes / 2.0, out.angles_deg);
   out.descriptors = n > 0 ? desc : cv::Mat(0, impl_->descriptorSize(), impl_->descriptorType());
+  out.working_width = grey.cols;
+  out.working_height = grey.rows;
+  if (wr.reduced()) {
+    // Back to the full image, whose pixels the camera calibration describes. The two axis
+    // factors differ by the rounding of the working size only; angles follow them exactly.
+    constexpr double kDeg = 180.0 / 3.14159265358979323846;
+    const double mean_scale = std::sqrt(wr.scale_x * wr.scale_y);
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d p = wr.to_full(out.pixels(i, 0), out.pixels(i, 1));
+      out.pixels.row(i) = p.transpose();
+      out.sizes[i] *= mean_scale;
+      const double a = out.angles_deg[i] / kDeg;
+      double deg = std::atan2(wr.scale_y * std::sin(a), wr.scale_x * std::cos(a)) * kDeg;
+      if (deg < 0) deg += 360.0;
+      out.angles_deg[i] = deg >= 360.0 ? 0.0 : deg;
+    }
+    out.image_width = image.cols;
+    out.image_height = image.rows;
+  }
   return out;
+}
+
+int KeypointDetector::refine(const cv::Mat& image, Keypoints& keypoints, const Eigen::VectorXi& indices) const {
+  if (!options_.refine_positions || options_.detector != Detector::SIFT) return 0;
+  if (keypoints.image_width != image.cols || keypoints.image_height != image.rows)
+    throw InvalidInput("refine: the keypoints were detected on a " + std::to_string(keypoints.image_width) + "x" +
+                       std::to_string(keypoints.image_height) + " image, this one is " + std::to_string(image.cols) +
+                       "x" + std::to_string(image.rows));
+  if (!working_resolution(image.cols, image.rows).reduced()) return 0;
+  return refine_keypoint_positions(image, keypoints, indices);
 }
 
 }  // namespace genlfd::vision

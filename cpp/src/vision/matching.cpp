@@ -100,6 +100,23 @@ Eigen::VectorXi nearest_neighbours(const cv::Mat& query, const cv::Mat& train) {
   return out;
 }
 
+int refine_candidate_frames(CandidateFrames& frames, std::vector<Keypoints>& keypoints,
+                            const std::vector<cv::Mat>& images, const KeypointDetector& detector) {
+  const int M = frames.n_images();
+  if (static_cast<int>(keypoints.size()) != M || static_cast<int>(images.size()) != M)
+    throw InvalidInput("refine_candidate_frames: " + std::to_string(M) + " images of frames, " +
+                       std::to_string(keypoints.size()) + " keypoint sets and " + std::to_string(images.size()) +
+                       " images");
+  int moved = 0;
+  for (int m = 0; m < M; ++m) {
+    const Eigen::VectorXi index = frames.keypoint_index.row(m).transpose();
+    moved += detector.refine(images[static_cast<size_t>(m)], keypoints[static_cast<size_t>(m)], index);
+    for (int i = 0; i < frames.n_frames(); ++i)
+      frames.pixels[static_cast<size_t>(m)].row(i) = keypoints[static_cast<size_t>(m)].pixels.row(index[i]);
+  }
+  return moved;
+}
+
 CandidateFrames find_candidate_frames(const std::vector<Keypoints>& keypoints, const MatchOptions& options) {
   const int M = static_cast<int>(keypoints.size());
   if (M < 2) throw InvalidInput("need at least 2 images to find frames present in all of them, got " + std::to_string(M));

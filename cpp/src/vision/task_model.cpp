@@ -248,23 +248,32 @@ LocatedFrames TaskModel::locate_groups(const cv::Mat& image, const cv::Mat& dept
   vision::DetectorOptions det;
   det.detector = im.frames.detector;
   det.max_keypoints = im.max_keypoints;
-  const vision::Keypoints kps = vision::KeypointDetector(det).detect(image);
-  Eigen::MatrixX3d world(kps.size(), 3);
-  if (im.use_depth && !depth.empty()) {
-    for (int i = 0; i < kps.size(); ++i) {
-      const Eigen::Vector2d px = kps.pixels.row(i).transpose();
+  const vision::KeypointDetector detector(det);
+  vision::Keypoints kps = detector.detect(image);
+  const auto world_of = [&](const vision::Keypoints& k) {
+    if (!(im.use_depth && !depth.empty())) return vision::keypoint_world_poses(*camera_, k, im.z);
+    Eigen::MatrixX3d w(k.size(), 3);
+    for (int i = 0; i < k.size(); ++i) {
+      const Eigen::Vector2d px = k.pixels.row(i).transpose();
       const Eigen::Vector3d xyz = camera_->pixel_to_world(px, depth_at(depth, px));
-      world.row(i) << xyz.x(), xyz.y(), camera_->keypoint_yaw(px, kps.angles_deg[i], xyz.z());
+      w.row(i) << xyz.x(), xyz.y(), camera_->keypoint_yaw(px, k.angles_deg[i], xyz.z());
     }
-  } else {
-    world = vision::keypoint_world_poses(*camera_, kps, im.z);
-  }
+    return w;
+  };
+  Eigen::MatrixX3d world = world_of(kps);
+  // A photo larger than the working resolution: the matched members are re-localised at full
+  // resolution before the fit (working_resolution.hpp); refine() does nothing otherwise.
+  const auto localise = [&](const vision::Localiser& l) {
+    const Eigen::VectorXi matches = l.match(kps);
+    if (detector.refine(image, kps, matches) > 0) world = world_of(kps);
+    return l.estimate(matches, world);
+  };
   vision::Localisation loc;
   try {
-    loc = strict_->localise(kps, world);
+    loc = localise(*strict_);
   } catch (const FrameNotFound&) {
     try {
-      loc = loose_->localise(kps, world);
+      loc = localise(*loose_);
     } catch (const FrameNotFound& e) {
       std::vector<std::string> labels;
       for (const auto& f : frames_)

@@ -111,6 +111,11 @@ class CandidateFrames:
         keypoints : list, optional
             Already detected keypoints (one set per image, same detector) to reuse.
 
+        Images larger than the working resolution (``genlfd/working_resolution.hpp``: longer
+        side above 1600 px) are detected reduced to 1216 px on their longer side; the keypoints
+        that become frames are then re-localised at full resolution. Pixels are always the full
+        image's.
+
         Raises
         ------
         InvalidInput
@@ -129,11 +134,13 @@ class CandidateFrames:
         h, w = arrays[0].shape[:2]
         if (w, h) != (camera.width, camera.height):
             raise InvalidInput(f"images are {w}x{h} px but the camera is {camera.width}x{camera.height} px")
+        det = _vision.KeypointDetector(detector, int(max_keypoints))
         if keypoints is None:
-            det = _vision.KeypointDetector(detector, int(max_keypoints))
             keypoints = [det.detect(a) for a in arrays]
         cpp = _vision.find_candidate_frames(keypoints, ratio=float(ratio), mutual=bool(mutual),
                                             cycle_check=bool(cycle_check), reference=int(reference))
+        if det.working_resolution(w, h) != (w, h):  # a large photo: the frames' keypoints at full resolution
+            cpp, _ = _vision.refine_candidate_frames(cpp, list(keypoints), arrays, det)
         return cls(cpp, camera, detector, int(max_keypoints), z)
 
     @classmethod

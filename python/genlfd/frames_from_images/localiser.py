@@ -132,8 +132,13 @@ class Localiser:
             Empty image, wrong size or dtype; ``world`` not of one row per keypoint.
         """
         kps = self.detect(image) if keypoints is None else keypoints
-        world = self._world(kps) if world is None else np.ascontiguousarray(world, dtype=float)
-        return self._localisation(self._cpp.localise(kps, world), kps)
+        if world is None:
+            # A photo above the working resolution: the matched keypoints are re-localised at full
+            # resolution before the fit (genlfd/working_resolution.hpp); otherwise refine does nothing.
+            matches = self.match(kps)
+            self._detector.refine(check_image(image, "image"), kps, matches)
+            return self.estimate(matches, self._world(kps), kps)
+        return self._localisation(self._cpp.localise(kps, np.ascontiguousarray(world, dtype=float)), kps)
 
     # --- the two steps of :meth:`localise`, for callers that match once and fit groups apart ---
     @property
