@@ -4,11 +4,11 @@
 /// pixels, and re-localised at full resolution where that is worth its cost.
 ///
 /// Why. SIFT's cost and memory grow with the pixel count, and OpenCV's SIFT first doubles the
-/// image: on a 12-megapixel (4096 x 3072) photo its scale space alone takes about 0.4 GB per
-/// octave group and a 6-demonstration task needed 3.1 GB and 36-96 s to train, against 0.4 GB and
-/// 4 s for the same photos at 1216 x 912 (the thesis camera). A table-top object spans hundreds of
-/// pixels at 1216 px already, so the extra detail of a phone photo mostly adds keypoints of sensor
-/// noise and texture grain, not frames.
+/// image: on a 12-megapixel (4096 x 3072) photo its first octave alone holds 11 float images of
+/// 8192 x 6144 (2.2 GB). A 6-demonstration task of such photos needed 3.2 GB and 36-96 s to train
+/// (the machine's load), against 0.4 GB and 4-7 s for the same photos at 1216 x 912 (the thesis
+/// camera). A table-top object spans hundreds of pixels at 1216 px already, so the extra detail of
+/// a phone photo mostly adds keypoints of sensor noise and texture grain, not frames.
 ///
 /// The rule (working_resolution()): an image whose longer side is at most `max_side` (1600 px) is
 /// used as it is; a larger one is reduced (cv::INTER_AREA, an area average like a coarser
@@ -61,11 +61,13 @@ WorkingResolution working_resolution(int width, int height, int max_side = kMaxW
 /// the strongest extremum of the difference of Gaussians at its scale (sigma = size / 2, ratio
 /// 2^(1/3) as SIFT's) within half a sigma (at least 2 px of the refinement grid) of its position,
 /// with a quadratic sub-pixel fit. A keypoint of large scale is refined on an integer area
-/// reduction of its window (sigma 4-8 px there), so one costs tens of microseconds whatever its
-/// size; the grid is still finer relative to sigma than SIFT's octaves (1.6-3.2 px of sigma). A keypoint whose window leaves the image, whose
-/// search finds no interior extremum of its sign, or whose fit does not converge keeps its
-/// position. Angles, sizes and descriptors are not changed.
+/// reduction of its window (sigma 4-8 px there), so one costs about 0.1 ms whatever its
+/// size; the grid is still finer relative to sigma than SIFT's octaves (1.6-3.2 px of sigma).
+/// A keypoint whose window leaves the image, whose search finds no interior extremum of its sign,
+/// or whose fit does not converge keeps its position. Angles, sizes and descriptors are unchanged.
 /// @return how many keypoints moved
+/// @throws InvalidInput for an image that is not 8-bit with 1, 3 or 4 channels, or an index out
+///         of range
 int refine_keypoint_positions(const cv::Mat& image, Keypoints& keypoints, const Eigen::VectorXi& indices);
 
 }  // namespace genlfd::vision

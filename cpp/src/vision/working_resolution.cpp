@@ -102,7 +102,8 @@ bool refine_one(const cv::Mat& image, const Eigen::Vector2d& p, double sigma, Ei
 }  // namespace
 
 int refine_keypoint_positions(const cv::Mat& image, Keypoints& keypoints, const Eigen::VectorXi& indices) {
-  if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4))
+  const int c = image.channels();
+  if (image.empty() || image.depth() != CV_8U || (c != 1 && c != 3 && c != 4))
     throw InvalidInput("refine_keypoint_positions: image must be a non-empty 8-bit grey, BGR or BGRA image");
   std::vector<char> done(static_cast<size_t>(keypoints.size()), 0);
   int moved = 0;

@@ -8,7 +8,7 @@ scaled". Figures:
 
 * train: ``genlfd.pipeline.train`` of each folder (loading the images included), each run in its
   own subprocess, the two alternating, ``--repeats`` times; median wall time, the ratio 12 MP /
-  pre-scaled, and each run's max RSS (``getrusage(RUSAGE_SELF)`` in the child at its end);
+  pre-scaled, and each run's max RSS (the child's own VmHWM at its end);
 * reproduce: ``genlfd::TaskModel::reproduce(image)`` of the 12 MP model on the decoded 12 MP
   validation image, against bare SIFT (the core's detector) on that image reduced to the working
   resolution, and the pre-scaled model on the pre-scaled image; medians in alternation, one thread;
@@ -49,9 +49,7 @@ def add_arguments(parser) -> None:
 
 
 def _child_main(mode: str, *args: str) -> dict:
-    """The work of one subprocess; prints its JSON result as the last line."""
-    import resource
-
+    """The work of one subprocess (its JSON result goes to stdout)."""
     from genlfd import _genlfd
 
     _genlfd.vision.set_num_threads(1)
@@ -67,20 +65,33 @@ def _child_main(mode: str, *args: str) -> dict:
                "candidate_frames": summary.get("candidate_frames")}
     elif mode == "frames":
         out = _frames_variant(*args)
-    out["max_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    out["max_rss_mb"] = _peak_rss_mb()
     return out
 
 
-def _frames_variant(folder: str, variant: str, model_path: str, out_npz: str) -> dict:
-    """Training frames, groups and the validation localisation of one detection variant."""
+def _peak_rss_mb() -> float:
+    """This process's peak resident memory, MB. VmHWM belongs to the process's own address space;
+    getrusage's ru_maxrss is not reset by exec on Linux and can report the spawning parent's peak."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return float(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def _frames_variant(folder: str, variant: str, out_npz: str) -> dict:
+    """Training frames and groups of one detection variant, and each group localised in the
+    validation image with that variant's keypoints (saved to ``out_npz`` for the parent)."""
     import numpy as np
 
     from genlfd import _genlfd
     from genlfd.demos import load_demonstrations
-    from genlfd.frames_from_images import CandidateFrames
-    from genlfd.pipeline import regress
-    from genlfd.task_model import TaskModel
-    from genlfd import metrics
+    from genlfd.errors import FrameNotFound
+    from genlfd.frames_from_images import CandidateFrames, Localiser
 
     V = _genlfd.vision
     det = V.KeypointDetector("sift", max_working_side=0) if variant == "full" else V.KeypointDetector("sift")
@@ -97,40 +108,67 @@ def _frames_variant(folder: str, variant: str, model_path: str, out_npz: str) ->
         refine_s = time.perf_counter() - start
     frames = CandidateFrames(cpp, tr.camera, "sift", 0, None)
     groups = frames.group()
-    # Per group of two or more: its members' mean position in image 0 (world) and its fitted lead
-    # poses in every image; the parent carries one point with each variant's poses.
+    # Per group of two or more: its members' mean position in image 0 (world), its fitted lead
+    # poses in every image, and its lead pose in the validation image (NaN: not found there),
+    # localised as genlfd::TaskModel::locate does (strict ratio, then one looser retry).
     keep = [g for g in range(groups.n_groups) if groups.sizes[g] >= 2]
     centres = np.array([frames.positions[0][groups.members[g]].mean(axis=0) for g in keep]).reshape(-1, 2)
     leads = groups.lead_poses(keep).transpose(1, 0, 2) if keep else np.zeros((0, len(tr), 3))  # (G, M, 3)
-    # The validation image: the 12 MP model's relevant groups localised with this variant's keypoints.
-    model = TaskModel.load(model_path)
-    val = ds.validation_set()
-    image = val.images[0]
+    image = ds.validation_set().images[0]
     scene = det.detect(image)
-    loc = model.localiser()
-    if variant == "refined":
-        loc_result = loc.localise(image, keypoints=scene)
-    else:
-        loc_result = loc.estimate(loc.match(scene), loc._world(scene), scene)
-    cols = [list(val.columns).index(c) for c in ("t", "x", "y")]
-    truth = np.asarray(val.paths[0], float)[:, cols]
-    poses = _model_poses(model, loc_result)
-    path = regress(model, poses)
-    np.savez(out_npz, centres=centres, leads=leads, val_pixels=np.asarray(loc_result.pixels), path=path)
+    val = np.full((len(keep), 3), np.nan)
+    for k, g in enumerate(keep):
+        for ratio, inliers in ((0.6, 1), (0.75, 2)):
+            loc = Localiser(groups, [g], ratio=ratio, min_inliers=inliers)
+            try:
+                found = loc.localise(image, keypoints=scene) if variant == "refined" else \
+                    loc.estimate(loc.match(scene), loc._world(scene), scene)
+            except FrameNotFound:
+                continue
+            val[k] = found.poses[0]
+            break
+    members = [frames.positions[0][groups.members[g]] for g in keep]
+    np.savez(out_npz, centres=centres, leads=leads, val=val,
+             member_xy=np.concatenate(members) if members else np.zeros((0, 2)),
+             member_group=np.concatenate([np.full(len(m), k) for k, m in enumerate(members)]) if members else
+             np.zeros(0, int))
     return {"variant": variant, "detect_s": detect_s, "refine_s": refine_s, "moved": int(moved),
             "candidate_frames": int(frames.n_frames), "groups": int(groups.n_groups),
-            "keypoints_per_image": float(np.mean([len(k) for k in kps])),
-            "val_d_total": float(metrics.d_total(path[:, 1:3], truth[:, 1:3]))}
+            "keypoints_per_image": float(np.mean([len(k) for k in kps]))}
 
 
-def _model_poses(model, loc):
-    """The model's frame poses (P, 3) in model order from a localisation of its relevant groups."""
+def _pair(arrays, members_xy, tolerance_m: float = 0.001) -> int:
+    """The variant's group on the same object as a group whose members sit at ``members_xy``
+    (image 0, world): the one holding most keypoints within ``tolerance_m`` of them; -1 if none."""
     import numpy as np
 
-    order = {int(g): k for k, g in enumerate(loc.groups)}
-    if any(f.kind != "group" for f in model.frames):
-        raise RuntimeError("the bench compares keypoint frames only; this model has a hand frame")
-    return np.array([loc.poses[order[int(f.group)]] for f in model.frames])
+    if not len(arrays["member_xy"]):
+        return -1
+    d = np.linalg.norm(members_xy[:, None] - arrays["member_xy"][None], axis=-1)
+    near = arrays["member_group"][d.argmin(axis=1)][d.min(axis=1) <= tolerance_m]
+    return int(np.bincount(near).argmax()) if len(near) else -1
+
+
+def _model_frames_via(model, arrays):
+    """The 12 MP model's frame poses (P, 3) in the validation image as one variant's groups see
+    them: for each model group, the variant's group on the same object carries the model's lead
+    pose of training image 0 to the validation image. None if an object is missing."""
+    import numpy as np
+
+    from genlfd.pose import Pose2
+
+    groups = model.image.groups
+    poses = []
+    for f in model.frames:
+        if f.kind != "group":
+            raise RuntimeError("the bench compares keypoint frames only; this model has a hand frame")
+        j = _pair(arrays, groups.frames.positions[0][groups.members[f.group]])
+        if j < 0 or not np.all(np.isfinite(arrays["val"][j])):
+            return None
+        lead0 = Pose2(*groups.lead_poses([f.group])[0, 0])
+        moved = Pose2(*arrays["val"][j]) * (Pose2(*arrays["leads"][j][0]).inverse() * lead0)
+        poses.append([moved.x, moved.y, moved.theta])
+    return np.array(poses)
 
 
 def _spawn(mode: str, *args) -> dict:
@@ -157,7 +195,8 @@ def run(args) -> dict:
 
     V = _genlfd.vision
     if not (Path(args.data) / "task.json").is_file():
-        raise InvalidInput(f"{args.data}: no thesis task there; give one with --data (e.g. shared/data/thesis-tasks/cubeinbox3)")
+        raise InvalidInput(f"{args.data}: no thesis task there; give one with --data "
+                           "(e.g. shared/data/thesis-tasks/cubeinbox3)")
     repeats = max(1, int(args.repeats))
     with tempfile.TemporaryDirectory(prefix="genlfd-bench-photos-") as tmp:
         tmp = Path(tmp)
@@ -181,7 +220,8 @@ def run(args) -> dict:
         working = cv2.resize(images["12mp"], (ww, wh), interpolation=cv2.INTER_AREA)
         sift = V.KeypointDetector("sift", 0)
         names = ["sift_working_ms", "reproduce_12mp_ms", "reproduce_prescaled_ms"]
-        seconds = median_seconds([lambda: sift.detect(working), lambda: models["12mp"].core.reproduce_image(images["12mp"]),
+        seconds = median_seconds([lambda: sift.detect(working),
+                                  lambda: models["12mp"].core.reproduce_image(images["12mp"]),
                                   lambda: models["prescaled"].core.reproduce_image(images["prescaled"])],
                                  max(3, int(args.reproduce_repeats)))
         ms = {n: s * 1e3 for n, s in zip(names, seconds)}
@@ -193,16 +233,23 @@ def run(args) -> dict:
 
         # Working resolution (refined or not) against full-resolution detection, on the 12 MP images.
         variants = ["refined", "working"] + ([] if args.no_full else ["full"])
-        frames = {v: _spawn("frames", big, v, tmp / "12mp.model", tmp / f"{v}.npz") for v in variants}
-        arrays = {v: np.load(tmp / f"{v}.npz") for v in variants}
-        reference = "full" if "full" in variants else "refined"
-        motion_px, val_px = {}, {}
-        for v in variants:
-            motion_px[v] = _motion_difference(arrays[v], arrays[reference], sets["12mp"].camera.metres_per_pixel)
-            val_px[v] = float(np.abs(arrays[v]["val_pixels"] - arrays[reference]["val_pixels"]).max()) \
-                if arrays[v]["val_pixels"].shape == arrays[reference]["val_pixels"].shape else float("nan")
-        path_vs_ref = {v: 1e3 * metrics.d_total(arrays[v]["path"][:, 1:3], arrays[reference]["path"][:, 1:3])
-                       for v in variants}
+        frames = {v: _spawn("frames", big, v, tmp / f"{v}.npz") for v in variants}
+        arrays = {v: dict(np.load(tmp / f"{v}.npz")) for v in variants}
+    reference = "full" if "full" in variants else "refined"
+    k = sets["12mp"].camera.metres_per_pixel
+    truth = _xy(sets["12mp"])
+    via = {v: _model_frames_via(models["12mp"], arrays[v]) for v in variants}
+    for v in variants:
+        frames[v]["motion_vs_reference_px"] = _motion_difference(arrays[v], arrays[reference], k)
+        frames[v]["motion_vs_refined_px"] = _motion_difference(arrays[v], arrays["refined"], k)
+        frames[v]["val_found"] = via[v] is not None  # every model object has a group of this variant there
+        if via[v] is None:
+            frames[v].update(val_d_total_mm=float("nan"), val_frames_vs_reference_px=float("nan"))
+            continue
+        path = regress(models["12mp"], via[v])
+        frames[v]["val_d_total_mm"] = 1e3 * metrics.d_total(path[:, 1:3], truth)
+        frames[v]["val_frames_vs_reference_px"] = float("nan") if via[reference] is None else \
+            float(np.linalg.norm(via[v][:, :2] - via[reference][:, :2], axis=1).max() / k)
 
     ratio = train_s["12mp"] / train_s["prescaled"]
     rep_ratio = ms["reproduce_12mp_ms"] / ms["sift_working_ms"]
@@ -219,40 +266,60 @@ def run(args) -> dict:
     print(f"bare SIFT at the working resolution {ms['sift_working_ms']:.0f} ms; 12 MP reproduce / SIFT = "
           f"{rep_ratio:.2f}; the two models' validation paths differ by {between_mm:.2f} mm (mean, x-y)")
     print(format_table(["12 MP detection", "detect s (5 img)", "refine s", "moved", "frames", "groups",
-                        f"motion vs {reference} px (median / max)", f"val leads vs {reference} px",
-                        f"val path vs {reference} mm", "val d_total mm", "max RSS MB"],
-                       [[v, frames[v]["detect_s"], frames[v]["refine_s"], frames[v]["moved"],
-                         frames[v]["candidate_frames"], frames[v]["groups"],
-                         f"{motion_px[v][0]:.2f} / {motion_px[v][1]:.2f}", val_px[v], path_vs_ref[v],
-                         1e3 * frames[v]["val_d_total"], frames[v]["max_rss_mb"]] for v in variants]))
+                        f"motion vs {reference} px (median / max)", "motion vs refined px",
+                        f"val frames vs {reference} px (max)", "val d_total mm", "max RSS MB"],
+                       [[v, f["detect_s"], f["refine_s"], f["moved"], f["candidate_frames"], f["groups"],
+                         "%.2f / %.2f" % tuple(f["motion_vs_reference_px"]),
+                         "%.2f / %.2f" % tuple(f["motion_vs_refined_px"]),
+                         f["val_frames_vs_reference_px"] if f["val_found"] else "objects not found",
+                         f["val_d_total_mm"] if f["val_found"] else "-", f["max_rss_mb"]] for v, f in frames.items()]))
+    print("motion: one point per object carried from training image 1 to the others by each variant's "
+          "fitted group poses (objects paired by shared keypoints), full-resolution px; val frames: the "
+          "12 MP model's frames in the validation image as each variant's groups place them")
     checks = {f"train 12 MP <= {TRAIN_RATIO} x pre-scaled": ratio <= TRAIN_RATIO,
               f"train max RSS < {MAX_RSS_MB:.0f} MB": rss["12mp"] < MAX_RSS_MB,
               f"reproduce <= {REPRODUCE_RATIO} x SIFT at the working resolution": rep_ratio <= REPRODUCE_RATIO}
     print(format_table(["target", "met"], [[k, "yes" if v else "NO"] for k, v in checks.items()]))
-    return {"image": f"{w}x{h}", "working_resolution": f"{ww}x{wh}", "repeats": repeats,
-            "train_s": train_s, "train_ratio": ratio, "train_runs_s": {k: [r["seconds"] for r in v] for k, v in runs.items()},
+    return _json_safe({"image": f"{w}x{h}", "working_resolution": f"{ww}x{wh}", "repeats": repeats,
+            "train_s": train_s, "train_ratio": ratio,
+            "train_runs_s": {k: [r["seconds"] for r in v] for k, v in runs.items()},
             "max_rss_mb": rss, "reproduce_ms": ms, "reproduce_ratio": rep_ratio,
             "validation_d_total_m": d, "paths_between_mm": between_mm,
-            "detection": {v: dict(frames[v], motion_vs_reference_px=motion_px[v], val_leads_vs_reference_px=val_px[v],
-                                  val_path_vs_reference_mm=path_vs_ref[v]) for v in variants},
-            "reference": reference, "targets": checks, "targets_met": all(checks.values())}
+            "detection": frames,
+            "reference": reference, "targets": checks, "targets_met": all(checks.values())})
+
+
+def _json_safe(value):
+    """NaN (a figure that does not exist, e.g. an object not found) as null, so the line is JSON."""
+    if isinstance(value, float) and value != value:
+        return None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+def _xy(ds):
+    """The validation demonstration's x-y path (T, 2)."""
+    import numpy as np
+
+    return np.asarray(ds.validation_set().paths[0], float)[:, [list(ds.columns).index(c) for c in ("x", "y")]]
 
 
 def _motion_difference(a, b, metres_per_pixel: float) -> tuple:
     """(median, max) over the groups both variants found and over the training images of how far
     apart (full-resolution px) one point lands when carried from image 0 by each variant's fitted
-    lead poses. Groups pair up by their members' mean position in image 0 (within 3 mm); the point
-    is that mean position of ``a``'s group, so the choice of lead keypoint does not count."""
+    lead poses. Groups pair up by shared keypoints (:func:`_pair`); the point is the members' mean
+    position of ``a``'s group in image 0, so the choice of lead keypoint does not count."""
     import numpy as np
 
     from genlfd.pose import Pose2
 
     diffs = []
     for i, c in enumerate(a["centres"]):
-        if not len(b["centres"]):
-            break
-        j = int(np.argmin(np.linalg.norm(b["centres"] - c, axis=1)))
-        if np.linalg.norm(b["centres"][j] - c) > 0.003:
+        j = _pair(b, a["member_xy"][a["member_group"] == i])
+        if j < 0:
             continue
         carried = []
         for leads in (a["leads"][i], b["leads"][j]):

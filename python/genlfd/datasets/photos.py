@@ -90,7 +90,8 @@ def make_photo_task(source, destination, size: tuple[int, int] = PHONE_12MP, *,
         keep = [int(i) for i in demonstrations]
         missing = sorted(set(keep) - {d["index"] for d in demos})
         if missing or len(keep) < 3:
-            raise InvalidInput(f"demonstrations {keep}: need >= 3 of {[d['index'] for d in demos]} (unknown: {missing})")
+            raise InvalidInput(f"demonstrations {keep}: need >= 3 of {[d['index'] for d in demos]} "
+                               f"(unknown: {missing})")
         demos = [d for d in demos if d["index"] in keep]
         data["training_demonstrations"] = keep[:-1]
         data["validation_demonstration"] = keep[-1]
