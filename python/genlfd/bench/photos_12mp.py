@@ -271,7 +271,9 @@ def run(args) -> dict:
                        [[v, f["detect_s"], f["refine_s"], f["moved"], f["candidate_frames"], f["groups"],
                          "%.2f / %.2f" % tuple(f["motion_vs_reference_px"]),
                          "%.2f / %.2f" % tuple(f["motion_vs_refined_px"]),
-                         f["val_frames_vs_reference_px"] if f["val_found"] else "objects not found",
+                         "objects not found" if not f["val_found"] else
+                         "-" if f["val_frames_vs_reference_px"] != f["val_frames_vs_reference_px"] else
+                         f["val_frames_vs_reference_px"],
                          f["val_d_total_mm"] if f["val_found"] else "-", f["max_rss_mb"]] for v, f in frames.items()]))
     print("motion: one point per object carried from training image 1 to the others by each variant's "
           "fitted group poses (objects paired by shared keypoints), full-resolution px; val frames: the "
