@@ -90,3 +90,13 @@ def test_a_12_megapixel_photo_task_trains_and_validates_like_its_pre_scaled_copy
     assert sb["groups"] == pytest.approx(ss["groups"], abs=1)
     if fb.names == fs.names:  # the same frames chosen: found at the same place in the new scene
         assert np.abs(fb.poses[:, :2] - fs.poses[:, :2]).max() < 0.003
+    # The Python localiser refines the matched keypoints at full resolution as the core's locate
+    # does, and leaves keypoints it is given as they were.
+    image = load_demonstrations(big).validation_set().images[0]
+    localiser = mb.localiser()
+    kps = localiser.detect(image)
+    before = np.array(kps.pixels)
+    loc = localiser.localise(image, keypoints=kps)
+    np.testing.assert_array_equal(np.array(kps.pixels), before)
+    order = [list(loc.groups).index(f.group) for f in mb.frames if f.kind == "group"]
+    np.testing.assert_allclose(loc.poses[order], fb.poses, atol=1e-9)

@@ -136,7 +136,12 @@ class Localiser:
             # A photo above the working resolution: the matched keypoints are re-localised at full
             # resolution before the fit (genlfd/working_resolution.hpp); otherwise refine does nothing.
             matches = self.match(kps)
-            self._detector.refine(check_image(image, "image"), kps, matches)
+            arr = check_image(image, "image")
+            h, w = arr.shape[:2]
+            if self._detector.working_resolution(w, h) != (w, h):
+                if keypoints is not None:  # refine a copy: the caller's keypoints stay as given
+                    kps = kps.subset(np.arange(len(kps), dtype=np.int32))
+                self._detector.refine(arr, kps, matches)
             return self.estimate(matches, self._world(kps), kps)
         return self._localisation(self._cpp.localise(kps, np.ascontiguousarray(world, dtype=float)), kps)
 
