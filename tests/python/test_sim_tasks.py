@@ -176,3 +176,29 @@ def test_every_scene_of_the_obstacle_tasks_can_be_drawn():
         for name in ("obstacle", "obstacle2"):
             for end in ("cube", "box"):
                 assert math.hypot(poses[name].x - poses[end].x, poses[name].y - poses[end].y) >= CLEAR_OF_ENDS - 1e-9
+
+
+def test_training_finds_the_obstacle_and_the_teachers_clearance_from_known_frames(tmp_path):
+    """Nothing names the obstacle: from the objects' true poses, training keeps out of the one the
+    teacher went round, at the teacher's distance (SAFE_DISTANCE from its centre), on the teacher's
+    side (towards the robot's base at the world origin), and of nothing else."""
+    from genlfd.pipeline import regress, train
+    from genlfd.sim.tasks.obstacle import SAFE_DISTANCE
+    from genlfd.sim.teacher import record_demonstrations
+
+    task = get_task("obstacle")
+    folder = tmp_path / "demos"
+    record_demonstrations(task, folder, 5, seed=1)
+    task_model, summary = train(folder, frames="known")
+    assert [o.frame.name for o in task_model.obstacles] == ["obstacle"]
+    (obstacle,) = task_model.obstacles
+    assert abs(obstacle.radius - SAFE_DISTANCE) < 0.005
+    assert obstacle.side[0] < -0.9  # the base lies at -x of every obstacle the task places
+    # In a scene with the obstacle on the straight line, the path keeps the distance.
+    poses = next(p for p in task.scene_poses(seed=5, n=20) if task.in_the_way(p))
+    leads = [(poses[n].x, poses[n].y, poses[n].yaw) for n in task_model.frame_names]
+    o = poses["obstacle"]
+    path = regress(task_model, leads, obstacles=[(o.x, o.y, o.yaw)])
+    assert np.hypot(path[:, 1] - o.x, path[:, 2] - o.y).min() >= obstacle.radius - 1e-9
+    free = regress(task_model, leads)  # not told of the obstacle: the model's own path
+    assert np.hypot(free[:, 1] - o.x, free[:, 2] - o.y).min() < obstacle.radius
