@@ -206,6 +206,27 @@ def test_fuzz_reproducers_are_model_format_errors_in_python():
             (genlfd.RingTPGMM if f.name.startswith("fuzz_ring") else genlfd.TPGMM).load(f)
 
 
+def test_atheris_reproducers_are_genlfd_errors(tmp_path):
+    """The atheris harnesses' findings (tests/fuzz/crashes/atheris_*), replayed on the harness's
+    own folder: an empty depth file escaped the folder reader as numpy's EOFError."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("fuzz_demo_folder", Path(__file__).resolve().parents[1] / "fuzz" /
+                                                  "fuzz_demo_folder.py")
+    harness = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(harness)
+    files = harness.template()
+    for name, content in files.items():
+        (tmp_path / name).write_bytes(content)
+    genlfd.load_demonstrations(tmp_path)  # the template itself is valid
+    crashes = sorted((Path(__file__).resolve().parents[1] / "fuzz" / "crashes").glob("atheris_*"))
+    assert crashes
+    for f in crashes:
+        target = "task_json" if f.name.startswith("atheris_task_json") else "demo_folder"
+        with pytest.raises(GenlfdError):
+            harness.load(tmp_path, files, target, f.read_bytes())
+
+
 def test_an_output_name_ending_in_a_slash_is_a_folder_not_a_file(folder, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     with pytest.raises(SystemExit) as info:

@@ -96,7 +96,7 @@ def read_depth(path: Path, shape: tuple[int, int]) -> np.ndarray:
         raise ModelFormatError(f"{path}: depth file missing")
     try:
         d = np.load(str(path), allow_pickle=False)
-    except (OSError, ValueError) as e:
+    except (OSError, ValueError, EOFError) as e:  # EOFError: an empty file (numpy's own message)
         raise ModelFormatError(f"{path}: unreadable depth file ({e}); expected a .npy array") from None
     if d.shape != shape or d.dtype.kind != "f":
         raise ModelFormatError(f"{path}: depth must be a float array of shape {shape} (the image's rows, columns), "
