@@ -65,6 +65,8 @@ def main(args: argparse.Namespace) -> int:
         raise InvalidInput("--from holds one task's demonstrations; give --task with it, not all")
     if args.demos < 2:
         raise InvalidInput(f"--demos must be at least 2 (a model learns from how demonstrations differ), got {args.demos}")
+    if isinstance(args.components, int) and args.components < 1:  # before the demonstrations are taught
+        raise InvalidInput(f"--components must be a positive integer, got {args.components}")
     jobs = args.jobs or default_jobs()
     results = {}
     for name in names:

@@ -12,6 +12,7 @@ one is complete.
 from __future__ import annotations
 
 import argparse
+import json
 import time
 from pathlib import Path
 
@@ -38,6 +39,30 @@ def register(subparsers) -> None:
     parser.set_defaults(func=main)
 
 
+def _check_before_recording(args: argparse.Namespace, task) -> None:
+    """What the recorder would refuse once the simulator runs, refused before it starts: a count
+    below one, and a folder holding a set this command cannot go on with."""
+    from genlfd.errors import InvalidInput
+
+    if args.demos < 1:
+        raise InvalidInput(f"--demos must be at least 1, got {args.demos}")
+    index = args.output / "task.json"
+    if args.overwrite or not index.is_file():
+        return
+    try:
+        data = json.loads(index.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):
+        return  # the recorder names what is wrong with it
+    source = data.get("source") if isinstance(data, dict) else None
+    if not isinstance(source, dict):
+        raise InvalidInput(f"{args.output} already holds a demonstration set that 'genlfd teach' did not record "
+                           f"({index}); give --overwrite to replace it, or another -o folder")
+    if source.get("task") != task.name or source.get("seed") != int(args.seed):
+        raise InvalidInput(f"{args.output} holds demonstrations of task {source.get('task')!r} with seed "
+                           f"{source.get('seed')!r}; give --task {source.get('task')} --seed {source.get('seed')} "
+                           "to go on with it, or --overwrite to replace it")
+
+
 def main(args: argparse.Namespace) -> int:
     from genlfd.sim.progress import ProgressBar
     from genlfd.sim.scene import Scene
@@ -49,6 +74,7 @@ def main(args: argparse.Namespace) -> int:
 
     task = get_task(args.task)
     output_folder(args.output)  # before the simulator starts
+    _check_before_recording(args, task)
     start = time.perf_counter()
     bar = ProgressBar(args.demos + 1)
     bar.set_stage(f"teaching {task.name}")
