@@ -52,6 +52,9 @@ def _at_least(low: int):
 
 
 def main(args: argparse.Namespace) -> int:
+    from genlfd._arguments import output_folder
+
+    output_folder(args.output)  # a file, the root or a name too long: refused before any work
     if args.synthetic:
         if args.scenes is None:
             args.scenes = 5
