@@ -268,3 +268,28 @@ def test_N23d_frames_far_from_where_the_task_was_taught_give_no_path(known_model
         argv += ["--frame", f"{name}=100.4,100.1,0"]
     line = one_line_error(capsys, argv)
     assert "beyond where the demonstrated paths ran" in line and not (tmp_path / "p.csv").exists()
+
+
+def test_distances_are_millimetres_in_tables_and_pages_and_metres_in_json(folder, known_model, tmp_path, capsys):
+    """One unit per medium, every number labelled: what people read (the commands' tables, the
+    report page) in mm, what programs read (--json, summary.json) in metres."""
+    assert main(["validate", str(folder), str(known_model), "--json"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    result = json.loads(out[-1])
+    header = next(line for line in out if line.startswith("demo "))
+    assert "d_total mm" in header and "d_start mm" in header and "d_end mm" in header
+    mean = next(line for line in out if line.startswith("mean ")).split()
+    assert float(mean[1]) == pytest.approx(result["mean"]["d_total"] * 1000, abs=0.051)
+    assert 0 < result["mean"]["d_total"] < 1.0  # metres: centimetres off, not tens of millimetres
+
+    from genlfd.report.sim_report import _fmt, _label
+
+    assert _fmt({"d_start": 0.0123, "efficiency": 0.8125, "length_ratio": 1.25}, "metrics") == \
+        "d_start 12.3 mm, efficiency 0.8125, length_ratio 1.25"
+    assert _label("median_m") == "median (mm)" and _fmt(0.0042, "median_m") == "4.2 mm"
+    assert _fmt({"g0": [0.01, -0.002]}, "anchors_m") == "g0 (10.0 mm, -2.0 mm)"
+    assert _fmt(0.5, "success_rate") == "0.5" and _fmt(True, "x") == "True"
+
+    assert main(["demo", "--synthetic", "--demos", "3", "--scenes", "2", "-o", str(tmp_path / "report")]) == 0
+    text = capsys.readouterr().out
+    assert "d_total mm" in text and " mm; bound 3 sigma" in text and " m;" not in text

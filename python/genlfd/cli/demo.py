@@ -94,11 +94,13 @@ def run_synthetic(args: argparse.Namespace) -> int:
         rows.append([i, err.mean(), err[0], err[-1], err.max()])
     bound = 3 * task.noise + 0.01 * task.distance
     d_total = float(np.mean([r[1] for r in rows]))
+    mean = ["mean", d_total, np.mean([r[2] for r in rows]), np.mean([r[3] for r in rows]), np.max([r[4] for r in rows])]
     print()
-    print("held-out scenes inside the training range: x-y error to the noise-free path [m]")
-    print(format_table(["scene", "d_total", "d_start", "d_end", "max"], rows + [["mean", d_total, np.mean([r[2] for r in rows]),
-                        np.mean([r[3] for r in rows]), np.max([r[4] for r in rows])]]))
-    print(f"mean d_total {d_total:.4f} m; bound 3 sigma + 1% of the frame distance = {bound:.4f} m: "
+    # Millimetres, as every command's tables (the distances are metres in the model and its files).
+    print("held-out scenes inside the training range: x-y error to the noise-free path")
+    print(format_table(["scene", "d_total mm", "d_start mm", "d_end mm", "max mm"],
+                       [[r[0]] + [round(float(v) * 1000, 1) for v in r[1:]] for r in rows + [mean]]))
+    print(f"mean d_total {d_total * 1000:.1f} mm; bound 3 sigma + 1% of the frame distance = {bound * 1000:.1f} mm: "
           f"{'within' if d_total <= bound else 'OUTSIDE'}")
 
     args.output.mkdir(parents=True, exist_ok=True)

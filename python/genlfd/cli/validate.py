@@ -1,8 +1,9 @@
 """``genlfd validate DIR MODEL [--json]``: reproduce a folder's validation demonstrations.
 
 Frames come from the model's own source (localised in each validation image for image models,
-the folder's known frames otherwise). Prints d_total, d_start, d_end (x-y, metres) per
-demonstration and their mean.
+the folder's known frames otherwise). Prints d_total, d_start, d_end (x-y) per demonstration and
+their mean in millimetres, as every command's tables do; ``--json`` gives them in metres, as every
+machine-read output does.
 """
 
 from __future__ import annotations
@@ -31,12 +32,12 @@ def main(args: argparse.Namespace) -> int:
     model = TaskModel.load(args.model)
     result = validate(args.folder, model)
     print(f"{result['task']}: {result['model']} with {result['source']} frames {', '.join(result['frames'])}")
-    fmt = lambda v: "not found" if v is None else f"{v:.4f}"  # noqa: E731
+    fmt = lambda v: "not found" if v is None else f"{v * 1000:.1f}"  # noqa: E731  (metres -> mm)
     rows = [[r["demo"], fmt(r["d_total"]), fmt(r["d_start"]), fmt(r["d_end"]), ",".join(r["inferred"]) or "-"]
             for r in result["rows"]]
     m = result["mean"]
     rows.append(["mean", fmt(m["d_total"]), fmt(m["d_start"]), fmt(m["d_end"]), ""])
-    print(format_table(["demo", "d_total m", "d_start m", "d_end m", "inferred frames"], rows))
+    print(format_table(["demo", "d_total mm", "d_start mm", "d_end mm", "inferred frames"], rows))
     for r in result["rows"]:
         if "not_found" in r:
             print(f"demo {r['demo']}: {r['not_found']}")

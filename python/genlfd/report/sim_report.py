@@ -16,6 +16,7 @@ import numpy as np
 
 from genlfd._atomic import atomic_write
 from genlfd.errors import InvalidInput
+from genlfd.report.table import RATIO_METRICS
 
 # BGR colours (images are converted from RGB before drawing). The gripper's two states are drawn
 # alike in every picture genlfd makes (report, inspect, workbench): blue open, red closed.
@@ -133,9 +134,11 @@ def write_sim_report(folder, camera, demos: Sequence[dict], trials: Sequence, su
             f'<figure><img src="{html.escape(src)}" width="480"><figcaption>{cap}</figcaption></figure>' for src, cap in cells
         )
 
-    labels = {"metrics": "metrics (metres; efficiency is a ratio)", "success_rate": "success_rate (TP-GMM)",
+    # The page is read by people: every distance in millimetres, labelled, as in the captions and
+    # the terminal's tables; summary.json beside it keeps metres (what programs read).
+    labels = {"metrics": f"metrics (mm; {', '.join(RATIO_METRICS)}: ratios)", "success_rate": "success_rate (TP-GMM)",
               "fixed_path_success_rate": "fixed_path_success_rate (baseline)"}
-    rows = "\n".join(f"<tr><td>{html.escape(labels.get(k, str(k)))}</td><td>{html.escape(_fmt(v))}</td></tr>"
+    rows = "\n".join(f"<tr><td>{html.escape(labels.get(k, _label(k)))}</td><td>{html.escape(_fmt(v, k))}</td></tr>"
                       for k, v in summary.items())
     olf_html = ""
     page = f"""<!doctype html>
@@ -161,9 +164,24 @@ own keypoint was hidden, found through its redundant group, is labelled "(via gr
     return index
 
 
-def _fmt(v) -> str:
-    if isinstance(v, float):
-        return f"{v:.4g}"
+def _label(key) -> str:
+    """A summary key for the page: a metre value (key ending ``_m``) is shown in mm."""
+    key = str(key)
+    return f"{key[:-2]} (mm)" if key.endswith("_m") else key
+
+
+def _fmt(v, key="", metres: bool = False) -> str:
+    """A summary value for the page. ``metres``: the value is a distance in metres (a key ending
+    ``_m``, or a path metric other than a ratio) and is shown in mm."""
+    metres = metres or str(key).endswith("_m")
+    if isinstance(v, bool) or not isinstance(v, (int, float, dict, list, tuple)):
+        return str(v)
     if isinstance(v, dict):
-        return ", ".join(f"{k} {_fmt(x)}" for k, x in v.items())
-    return str(v)
+        in_metrics = key == "metrics"
+        return ", ".join(f"{_label(k)} {_fmt(x, k, metres or (in_metrics and k not in RATIO_METRICS))}"
+                         for k, x in v.items())
+    if isinstance(v, (list, tuple)):
+        return "(" + ", ".join(_fmt(x, "", metres) for x in v) + ")"
+    if metres:
+        return f"{v * 1000:.1f} mm"
+    return f"{v:.4g}" if isinstance(v, float) else str(v)

@@ -6,6 +6,10 @@ import json
 import math
 from typing import Any, Iterable, Sequence
 
+#: Path metrics that are ratios (dimensionless); every other path metric is a distance in metres.
+#: Tables and pages show distances in millimetres; JSON keeps metres.
+RATIO_METRICS = ("efficiency", "length_ratio", "spine_coverage")
+
 
 def format_table(columns: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
     """Return ``rows`` as an aligned plain-text table with a header line."""
