@@ -215,3 +215,21 @@ def test_D32_inspect_draws_single_point_paths(scenes, tmp_path, capsys):
     folder = edited_folder(scenes, tmp_path / "f", **all_csv(lambda rows: rows.__delitem__(slice(2, None))))
     cli_ok(capsys, ["inspect", folder, "-o", tmp_path / "out"])
     assert any((tmp_path / "out").iterdir())
+
+
+@pytest.mark.parametrize("edits, fragment", [
+    case("D33", index(identical), "all the same path"),
+    case("D34", index(lambda d: (d.__setitem__("training", [1]), d.__setitem__("validation", [2]))),
+         "needs at least 2 training demonstrations"),
+])
+def test_evaluate_from_a_folder_keeps_its_split_and_refuses_what_train_refuses(scenes, tmp_path, capsys, edits, fragment):
+    """evaluate --from trains on the folder's training demonstrations, as train does (it used to
+    train on all of them), so it refuses the same folders. Its progress lines come first; the
+    message is the last line."""
+    from genlfd.cli import main
+
+    bad = edited_folder(scenes, tmp_path / "bad", **edits)
+    code = main(["evaluate", "--from", str(bad), "--trials", "1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and "Traceback" not in "\n".join(err) and err[-1].startswith("genlfd evaluate: InvalidInput: ")
+    assert re.search(fragment, err[-1])

@@ -120,7 +120,7 @@ def test_N33_a_path_that_is_not_a_path():
         genlfd.TPGMM.load(None)
 
 
-def test_N34_saving_where_no_file_can_go(fitted, tmp_path):
+def test_N34_N34b_saving_where_no_file_can_go(fitted, tmp_path):
     with pytest.raises(InvalidInput, match="does the directory exist"):
         fitted.save(tmp_path / "no" / "such" / "m.json")
     with pytest.raises(InvalidInput, match="Is a directory"):
@@ -178,7 +178,7 @@ def test_N03b_many_components_with_kmeans(task):
     assert m.n_components == 30 and np.isclose(np.sum(m.priors_), 1.0)
 
 
-def test_N31_camera_arguments():
+def test_N31_N31b_N31c_camera_arguments():
     cam = genlfd.Camera.from_intrinsics_pose(500, 500, 319.5, 239.5, 640, 480, [[0, -1, 0], [-1, 0, 0], [0, 0, -1]],
                                              [0.45, 0.0, 1.0])
     with pytest.raises(InvalidInput, match=r"pixels must have shape \(n, 2\) or \(2,\), got \(4, 3\)"):
@@ -195,7 +195,7 @@ def test_N32_load_demonstrations_of_a_file(tmp_path):
         genlfd.load_demonstrations(tmp_path / "model.json")
 
 
-def test_N35_the_folder_writer_refuses_a_float_image_and_a_path_going_back(tmp_path):
+def test_N35_N35b_the_folder_writer_refuses_a_float_image_and_a_path_going_back(tmp_path):
     cam = genlfd.Camera.from_intrinsics_pose(500, 500, 31.5, 23.5, 64, 48, [[0, -1, 0], [-1, 0, 0], [0, 0, -1]],
                                              [0.45, 0.0, 1.0])
     w = genlfd.DemoFolderWriter(tmp_path / "d", "t", cam)
@@ -207,12 +207,12 @@ def test_N35_the_folder_writer_refuses_a_float_image_and_a_path_going_back(tmp_p
         w.add(np.zeros((48, 64, 3), np.uint8), path)
 
 
-def test_N37_image_frames_api(tmp_path):
+def test_N37_to_N37f_image_frames_api(tmp_path):
     from genlfd.datasets.scenes import make_scenes
     from genlfd.frames_from_images import CandidateFrames, Localiser
 
     s = make_scenes(n_images=3, n_objects=2, seed=3)
-    with pytest.raises(InvalidInput, match="need at least 2 images.*got 1"):
+    with pytest.raises(InvalidInput, match="need at least 2 images.*got 1"):  # N37b (N37c: none, N37d: float)
         CandidateFrames.from_images(s.images[:1], s.camera)
     with pytest.raises(InvalidInput, match="need at least 2 images.*got 0"):
         CandidateFrames.from_images([], s.camera)
