@@ -101,6 +101,11 @@ std::string model_to_json(const TPGMM& model) {
 
 TPGMM model_from_json(const std::string& text, const std::string& source) {
   Reader r(source);
+  // A task model file (task_model.hpp) given where a bare TP-GMM belongs: say which loader reads it
+  // rather than "not valid JSON" at its first byte.
+  if (text.compare(0, 8, "GENLFDTM") == 0)
+    throw ModelFormatError(source + ": a task model file (genlfd-task-model), not a bare TP-GMM; load it with "
+                           "genlfd::TaskModel::load (Python: genlfd.TaskModel.load)");
   json j;
   try {
     j = json::parse(text);

@@ -108,6 +108,10 @@ TEST_CASE("loading rejects damaged, edited or newer model files", "[model_io][er
   SECTION("missing or unreadable file") {
     CHECK_THROWS_WITH(load_model("/nonexistent/model.json"), Contains("cannot open"));
   }
+  SECTION("a task model file where a bare TP-GMM belongs is named as one") {
+    CHECK_THROWS_WITH(model_from_json(std::string("GENLFDTM\x10\0\0\0\0\0\0\0{}", 18), "task.model"),
+                      Contains("task.model: a task model file (genlfd-task-model)") && Contains("TaskModel::load"));
+  }
   SECTION("truncated file") {
     CHECK_THROWS_WITH(model_from_json(text.substr(0, text.size() / 2), "cut.json"),
                       Contains("cut.json: not valid JSON"));

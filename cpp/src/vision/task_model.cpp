@@ -228,7 +228,10 @@ LocatedFrames TaskModel::locate(const cv::Mat& image, const cv::Mat& depth) cons
                        " px but the camera is " + std::to_string(in.width) + "x" + std::to_string(in.height) + " px");
   if (!depth.empty() && (depth.channels() != 1 || (depth.type() != CV_32F && depth.type() != CV_64F) ||
                          depth.size() != image.size()))
-    throw InvalidInput("depth must be a one-channel float image (metres) of the image's size");
+    throw InvalidInput("depth must be a one-channel float image (metres) of the image's size, " +
+                       std::to_string(image.cols) + "x" + std::to_string(image.rows) + " px; got " +
+                       std::to_string(depth.cols) + "x" + std::to_string(depth.rows) + " px with " +
+                       std::to_string(depth.channels()) + " channel(s)");
   LocatedFrames out{frame_names(), Eigen::MatrixX3d::Zero(frames_.size(), 3), std::vector<char>(frames_.size(), 1)};
   if (!group_ids_.empty()) out = locate_groups(image, depth, std::move(out));
   for (size_t p = 0; p < frames_.size(); ++p) {

@@ -401,7 +401,7 @@ TaskModel TaskModel::from_bytes(const std::string& bytes, const std::string& sou
     r.fail("columns", "expected " + json(layout(yaw_order).names()).dump() + " for yaw order " + std::to_string(yaw_order));
   const json& jf = r.key(doc, "top level", "frames");
   const std::string src = r.string(r.key(jf, "frames", "source"), "frames.source");
-  if (src != "known" && src != "image") r.fail("frames.source", "expected \"known\" or \"image\"");
+  if (src != "known" && src != "image") r.fail("frames.source", "expected \"known\" or \"image\", got \"" + src + "\"");
   const json& list = r.array(r.key(jf, "frames", "list"), "frames.list", -1);
   std::vector<FrameSpec> specs;
   for (size_t i = 0; i < list.size(); ++i) specs.push_back(frame_from(r, list[i], "frames.list[" + std::to_string(i) + "]"));
