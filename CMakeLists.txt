@@ -18,14 +18,23 @@ if(SKBUILD)
   set(GENLFD_BUILD_PYTHON ON)
 endif()
 
-option(GENLFD_BUILD_FUZZERS "Build the libFuzzer harnesses of the model loaders (clang; instruments everything)" OFF)
+# Sanitizers for the whole tree, e.g. "address,undefined" (make test, make sanitize) or "thread".
+# They go to every target and to the installed-library examples (cmake/genlfdExampleTests.cmake),
+# which link the instrumented library.
+set(GENLFD_SANITIZE "" CACHE STRING "Sanitizers to build with (-fsanitize=...), e.g. address,undefined or thread")
+option(GENLFD_BUILD_FUZZERS "Build the libFuzzer harnesses of the model loaders (clang; with GENLFD_SANITIZE=address,...)" OFF)
 if(GENLFD_BUILD_FUZZERS)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "GENLFD_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  # Coverage and sanitizers in the libraries too, so the fuzzer sees into the loaders it calls.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -g)
-  add_link_options(-fsanitize=address,undefined)
+  if(NOT GENLFD_SANITIZE)
+    set(GENLFD_SANITIZE "address,undefined")  # a fuzzer finds memory errors only through ASan
+  endif()
+endif()
+if(GENLFD_SANITIZE)
+  set(GENLFD_SANITIZE_FLAGS -fsanitize=${GENLFD_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_compile_options(${GENLFD_SANITIZE_FLAGS} -g)
+  add_link_options(-fsanitize=${GENLFD_SANITIZE})
 endif()
 
 include(GNUInstallDirs)

@@ -11,10 +11,16 @@ target_include_directories(genlfd_make_example_model PRIVATE tests/cpp)
 
 add_test(NAME example.install
          COMMAND ${CMAKE_COMMAND} --install ${CMAKE_BINARY_DIR} --prefix ${_ex_prefix})
+# A sanitizer build installs an instrumented library: the example links the sanitizer runtime too.
+set(_ex_flags)
+if(GENLFD_SANITIZE)
+  string(REPLACE ";" " " _ex_san "${GENLFD_SANITIZE_FLAGS}")
+  set(_ex_flags "-DCMAKE_CXX_FLAGS=${_ex_san}" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=${GENLFD_SANITIZE}")
+endif()
 add_test(NAME example.configure
          COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR}/examples/cpp -B ${_ex_build}
                  -G ${CMAKE_GENERATOR} -DCMAKE_BUILD_TYPE=Release
-                 -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} -DCMAKE_PREFIX_PATH=${_ex_prefix})
+                 -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} -DCMAKE_PREFIX_PATH=${_ex_prefix} ${_ex_flags})
 add_test(NAME example.build COMMAND ${CMAKE_COMMAND} --build ${_ex_build})
 add_test(NAME example.model COMMAND genlfd_make_example_model ${_ex_model})
 add_test(NAME example.reproduce

@@ -6,6 +6,7 @@ cd "$(dirname "$0")/.."
 
 DEB_PACKAGES=(build-essential cmake ninja-build pkg-config libeigen3-dev libopencv-dev
               nlohmann-json3-dev catch2
+              clang libclang-rt-dev  # make test: the C++ tests under ASan + UBSan and libFuzzer (docs/hardening.md)
               chromium chromium-driver)  # the workbench's browser tests (tests/python/test_workbench_browser.py)
 PYTHON=${PYTHON:-python3}
 

@@ -1,7 +1,17 @@
-# libFuzzer harnesses for the model loaders (clang only). Configure the whole tree with
+# libFuzzer harnesses for the model loaders (clang only). Configure the tree with
 #   -DCMAKE_CXX_COMPILER=clang++ -DGENLFD_BUILD_FUZZERS=ON
-# so the libraries are instrumented too (the root CMakeLists adds -fsanitize=fuzzer-no-link,
-# address,undefined to every target); make fuzz runs them long, make test briefly.
+# The libraries are then built with ASan + UBSan (GENLFD_SANITIZE, root CMakeLists), so the same
+# build runs the C++ tests under the sanitizers (make test) and the fuzzers (make test briefly,
+# make fuzz long).
+#
+# Coverage (-fsanitize=fuzzer-no-link) only in the files a loader runs through: what the fuzzer
+# steers by. Everywhere else it would only slow the C++ tests that share these libraries (every
+# comparison becomes a call) without telling the fuzzer anything about the file formats.
+set(_loader_sources model_io.cpp ring_model_io.cpp vision/task_model_io.cpp vision/task_model.cpp tpgmm.cpp
+    ring_model.cpp ring_tpgmm.cpp layout.cpp gmm.cpp gaussian.cpp camera.cpp)
+list(TRANSFORM _loader_sources PREPEND ${PROJECT_SOURCE_DIR}/cpp/src/)  # relative names would be read from tests/fuzz
+set_source_files_properties(${_loader_sources} DIRECTORY ${PROJECT_SOURCE_DIR}
+                            PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
 foreach(name fuzz_model fuzz_ring_model fuzz_task_model)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE genlfd::genlfd)
