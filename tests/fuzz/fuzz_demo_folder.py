@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 import sys
 import tempfile
 from pathlib import Path
@@ -78,14 +79,16 @@ def write_seeds() -> None:
 def load(folder: Path, files: dict[str, bytes], target: str, data: bytes) -> None:
     """One input: ``folder`` holds ``files``; replace the file the input names, load, put it back."""
     if target == "task_json":
-        (folder / "task.json").write_bytes(data)
+        name, content = "task.json", data
     elif data:
-        (folder / FILES[data[0] % len(FILES)]).write_bytes(data[1:])
+        name, content = FILES[data[0] % len(FILES)], data[1:]
+    else:
+        name, content = "task.json", files["task.json"]
+    (folder / name).write_bytes(content)
     try:
         load_demonstrations(folder)
     finally:
-        for name, content in files.items():
-            (folder / name).write_bytes(content)
+        (folder / name).write_bytes(files[name])
 
 
 def main() -> None:
@@ -96,7 +99,13 @@ def main() -> None:
     if target not in ("task_json", "demo_folder"):
         sys.exit(f"usage: {sys.argv[0]} task_json|demo_folder [libFuzzer flags] CORPUS...")
     files = template()
-    folder = Path(tempfile.mkdtemp(prefix="genlfd-fuzz-"))
+    # In memory where there is a tmpfs: the harness rewrites the folder's files for every input,
+    # and on a busy disk five small writes cost ten times the load itself.
+    # One folder per target and user, reused by the next run: libFuzzer ends the process with
+    # exit(), past any Python clean-up.
+    shm = Path("/dev/shm") if Path("/dev/shm").is_dir() else Path(tempfile.gettempdir())
+    folder = shm / f"genlfd-fuzz-{target}-{os.getuid()}"
+    folder.mkdir(exist_ok=True)
 
     for name, content in files.items():
         (folder / name).write_bytes(content)
