@@ -3,6 +3,8 @@
 import argparse
 import json
 
+import pytest
+
 from genlfd.experiments import olf_identifier, ring_vs_plain
 
 
@@ -34,4 +36,7 @@ def test_ring_vs_plain_contract(capsys):
             assert 0.0 < task[method]["efficiency"] <= 1.0
     assert out["tasks"]["OF-OF"]["identical"]  # no OLF in OF-OF at seed 0
     json.dumps(out, allow_nan=False)
-    assert "thesis" in capsys.readouterr().out
+    text = capsys.readouterr().out
+    assert "thesis" in text and "d_total mm" in text  # tables in millimetres; the JSON keeps metres
+    row = next(line for line in text.splitlines() if line.startswith("OF-OF") and " ring " in line)
+    assert float(row.split()[-3]) == pytest.approx(out["tasks"]["OF-OF"]["ring"]["d_total"] * 1000, abs=0.051)

@@ -22,3 +22,6 @@ def test_thesis_tasks_prints_a_table_and_the_json_the_issue_names(capsys):
     assert entry["thesis_d_total"] == 0.0097
     assert 0 < entry["demo6"]["d_total"] < 0.1 and "hand" in entry["demo6"]["frames"]
     assert "thesis d_total" in out and "handover" in out
+    # the table in millimetres, as every table (the JSON keeps metres): the thesis's 0.0097 m is 9.7
+    row = next(line for line in out.splitlines() if line.startswith("handover "))
+    assert "in millimetres" in out and "9.7" in row.split()

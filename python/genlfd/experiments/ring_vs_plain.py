@@ -106,9 +106,9 @@ def run(args) -> dict:
             th = THESIS.get((variant, m), (None, None))
             rows.append([variant, m, r["reachability_pct"], th[0] if th[0] is not None else "-", r["smoothness"],
                          th[1] if th[1] is not None else "-", r["turns"], r["efficiency"], 1.0 / r["efficiency"],
-                         r["d_total"], r["d_start"], r["d_end"]])
+                         *(round(r[k] * 1000, 1) for k in ("d_total", "d_start", "d_end"))])  # metres -> mm
     print(format_table(["task", "method", "reach %", "thesis", "smooth", "thesis", "turns", "effic.", "1/effic.",
-                        "d_total m", "d_start m", "d_end m"], rows))
+                        "d_total mm", "d_start mm", "d_end mm"], rows))
     for variant in TRUTH:
         print(f"{variant}: fraction of training sets flagging each frame OLF: {flag_rate[variant]} "
               f"(truth {[float(x) for x in TRUTH[variant]]})")

@@ -112,8 +112,8 @@ def run(args) -> dict:
                 entry["loo_mean"] = _mean(folds)
             tasks[name] = entry
 
-    def mm(v):
-        return "-" if v is None else f"{v:.4f}"
+    def mm(v):  # metres (the results and the thesis's figures) shown in millimetres, as every table
+        return "-" if v is None else f"{v * 1000:.1f}"
 
     rows = []
     for name, e in tasks.items():
@@ -121,7 +121,7 @@ def run(args) -> dict:
         rows.append([name, mm(d6.get("d_total")), mm(d6.get("d_start")), mm(d6.get("d_end")), mm(al.get("d_total")),
                      mm(loo.get("d_total")), f"{loo.get('failed', 0)}/{loo.get('folds', 0)}" if loo else "-",
                      mm(e["thesis_d_total"]), ", ".join(d6.get("frames", [])) or d6.get("error", "")[:60]])
-    print("d_total, d_start, d_end in metres (x-y); 'all leads' trains with every lead frame; "
+    print("d_total, d_start, d_end in millimetres (x-y); 'all leads' trains with every lead frame; "
           "LOO: leave-one-out over the six demonstrations")
     print(format_table(["task", "demo 6 d_total", "d_start", "d_end", "demo 6 all leads", "LOO mean d_total",
                         "LOO failed", "thesis d_total", "relevant frames (demo 6 model)"], rows))
