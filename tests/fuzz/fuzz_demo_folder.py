@@ -99,10 +99,9 @@ def main() -> None:
     if target not in ("task_json", "demo_folder"):
         sys.exit(f"usage: {sys.argv[0]} task_json|demo_folder [libFuzzer flags] CORPUS...")
     files = template()
-    # In memory where there is a tmpfs: the harness rewrites the folder's files for every input,
-    # and on a busy disk five small writes cost ten times the load itself.
-    # One folder per target and user, reused by the next run: libFuzzer ends the process with
-    # exit(), past any Python clean-up.
+    # In memory where there is a tmpfs: every input writes one of the folder's files and puts it
+    # back, and on a busy disk small writes cost more than the load itself. One folder per target
+    # and user, reused by the next run: libFuzzer ends the process with exit(), past any clean-up.
     shm = Path("/dev/shm") if Path("/dev/shm").is_dir() else Path(tempfile.gettempdir())
     folder = shm / f"genlfd-fuzz-{target}-{os.getuid()}"
     folder.mkdir(exist_ok=True)
