@@ -83,7 +83,6 @@ private:
   std::vector<cv::Mat> stored_;  // per demonstration image, (n_used, D)
   Eigen::MatrixX2d expected_xy_min_, expected_xy_max_;  // per group, lead world position range
   Eigen::MatrixX2d expected_px_;                         // per group, mean lead pixel
-  int n_demo_keypoints_ = 0;
   LocaliserOptions options_;
 };
 
