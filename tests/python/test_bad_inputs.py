@@ -206,6 +206,27 @@ def test_fuzz_reproducers_are_model_format_errors_in_python():
             (genlfd.RingTPGMM if f.name.startswith("fuzz_ring") else genlfd.TPGMM).load(f)
 
 
+def test_atheris_reproducers_are_genlfd_errors(tmp_path):
+    """The atheris harnesses' findings (tests/fuzz/crashes/atheris_*), replayed on the harness's
+    own folder: an empty depth file escaped the folder reader as numpy's EOFError."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("fuzz_demo_folder", Path(__file__).resolve().parents[1] / "fuzz" /
+                                                  "fuzz_demo_folder.py")
+    harness = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(harness)
+    files = harness.template()
+    for name, content in files.items():
+        (tmp_path / name).write_bytes(content)
+    genlfd.load_demonstrations(tmp_path)  # the template itself is valid
+    crashes = sorted((Path(__file__).resolve().parents[1] / "fuzz" / "crashes").glob("atheris_*"))
+    assert crashes
+    for f in crashes:
+        target = "task_json" if f.name.startswith("atheris_task_json") else "demo_folder"
+        with pytest.raises(GenlfdError):
+            harness.load(tmp_path, files, target, f.read_bytes())
+
+
 def test_an_output_name_ending_in_a_slash_is_a_folder_not_a_file(folder, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     with pytest.raises(SystemExit) as info:
@@ -247,3 +268,28 @@ def test_N23d_frames_far_from_where_the_task_was_taught_give_no_path(known_model
         argv += ["--frame", f"{name}=100.4,100.1,0"]
     line = one_line_error(capsys, argv)
     assert "beyond where the demonstrated paths ran" in line and not (tmp_path / "p.csv").exists()
+
+
+def test_distances_are_millimetres_in_tables_and_pages_and_metres_in_json(folder, known_model, tmp_path, capsys):
+    """One unit per medium, every number labelled: what people read (the commands' tables, the
+    report page) in mm, what programs read (--json, summary.json) in metres."""
+    assert main(["validate", str(folder), str(known_model), "--json"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    result = json.loads(out[-1])
+    header = next(line for line in out if line.startswith("demo "))
+    assert "d_total mm" in header and "d_start mm" in header and "d_end mm" in header
+    mean = next(line for line in out if line.startswith("mean ")).split()
+    assert float(mean[1]) == pytest.approx(result["mean"]["d_total"] * 1000, abs=0.051)
+    assert 0 < result["mean"]["d_total"] < 1.0  # metres: centimetres off, not tens of millimetres
+
+    from genlfd.report.sim_report import _fmt, _label
+
+    assert _fmt({"d_start": 0.0123, "efficiency": 0.8125, "length_ratio": 1.25}, "metrics") == \
+        "d_start 12.3 mm, efficiency 0.8125, length_ratio 1.25"
+    assert _label("median_m") == "median (mm)" and _fmt(0.0042, "median_m") == "4.2 mm"
+    assert _fmt({"g0": [0.01, -0.002]}, "anchors_m") == "g0 (10.0 mm, -2.0 mm)"
+    assert _fmt(0.5, "success_rate") == "0.5" and _fmt(True, "x") == "True"
+
+    assert main(["demo", "--synthetic", "--demos", "3", "--scenes", "2", "-o", str(tmp_path / "report")]) == 0
+    text = capsys.readouterr().out
+    assert "d_total mm" in text and " mm; bound 3 sigma" in text and " m;" not in text
