@@ -159,10 +159,12 @@ KeepOutEvidence judge_keep_out(const std::vector<Eigen::MatrixXd>& demos, const 
   double ss = 0;
   for (double g : gain) ss += (g - mean_gain) * (g - mean_gain);
   e.standard_error = std::sqrt(ss / (n - 1)) / std::sqrt(n);
-  // Any held-out gain keeps it (0.1 mm: above rounding). A keep-out costs nothing where no path
-  // enters it, and one demonstration that went round is all the teacher may show of an obstacle;
-  // a circle that made a held-out path worse, or that none entered, is dropped.
-  e.kept = mean_gain > 1e-4;
+  // Any held-out gain keeps it (0.1 mm: above rounding), if the object stood in the way of two
+  // demonstrations at least: the fold of a lone one takes its radius and side from demonstrations
+  // it was not in the way of, so its gain is chance (measured: a flat card beside a handover
+  // board, in the way of one demonstration, was kept with a 0.21 m circle). A circle that made the
+  // held-out paths worse, or that none entered, is dropped.
+  e.kept = mean_gain > 1e-4 && std::count(e.in_the_way.begin(), e.in_the_way.end(), 1) >= 2;
   // The clearance kept is the one the teacher showed where the object was in the way: the mean
   // of those demonstrations' closest approaches (the least of all is the judgement's, above).
   double sum = 0;

@@ -116,6 +116,17 @@ TEST_CASE("judge_keep_out keeps an object the demonstrations went round, drops o
   const KeepOutEvidence d = judge_keep_out(demos, held, far);
   CHECK_FALSE(d.kept);
   CHECK(d.mean_with == Approx(d.mean_without));
+  // In the way of one demonstration only: its fold learns radius and side from the others, so no
+  // evidence either way, and the object is not kept.
+  std::vector<Eigen::MatrixXd> one = demos;
+  one[2] = line(0.0);
+  one[3] = line(0.0);
+  std::vector<Eigen::Vector2d> one_c = obstacle;
+  one_c[2] = Eigen::Vector2d(xs[2], -0.4);
+  one_c[3] = Eigen::Vector2d(xs[3], -0.4);
+  const KeepOutEvidence lone = judge_keep_out(one, held, one_c);
+  CHECK(lone.in_the_way == std::vector<char>{1, 0, 0, 0, 0});
+  CHECK_FALSE(lone.kept);
   // A low object (top 0.05) under a path at 0.1: nothing beside it to learn.
   CHECK_FALSE(judge_keep_out(demos, held, obstacle, -0.2).kept);
   CHECK_THROWS_AS(judge_keep_out({demos[0], demos[1]}, {held[0], held[1]}, {obstacle[0], obstacle[1]}), InvalidInput);

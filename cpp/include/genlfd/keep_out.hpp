@@ -77,7 +77,8 @@ struct KeepOutEvidence {
   double standard_error = 0.0;  ///< of the per-demonstration improvement
   /// Demonstrations whose held-out reproduction entered the circle: the object was in their way.
   std::vector<char> in_the_way;
-  /// The keep-out pays: its mean improvement exceeds one standard error and is positive.
+  /// The keep-out pays: the held-out paths come closer to the demonstrations with it (by more than
+  /// 0.1 mm on average), and the object stood in the way of two demonstrations at least.
   bool kept = false;
 };
 
