@@ -18,6 +18,17 @@ def seed(text: str) -> int:
     return value
 
 
+def positive(text: str) -> int:
+    """A positive integer (argparse names the option in its error)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be a positive integer, got {text}")
+    return value
+
+
 def output_folder(path) -> "Path":
     """An output folder the command may create or fill: refused by name before any work when it
     is an existing file, the file system's root or the home folder itself, or a name too long."""

@@ -125,7 +125,7 @@ MAX_JOINT_SUBSETS = 15  # subsets of leads judged leave-one-out together with th
 
 
 def choose_frames(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_relevant, n_components: int,
-                  seed: int = 0, candidates: Optional[Sequence[int]] = None) -> tuple:
+                  seed: int = 0, candidates: Optional[Sequence[int]] = None, memo: Optional[dict] = None) -> tuple:
     """The relevant frames and their orientations chosen together, leave-one-out.
 
     Every subset among ``candidates`` (default: all frames; at most :data:`MAX_JOINT_SUBSETS`
@@ -141,6 +141,9 @@ def choose_frames(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_
     the path does not depend on then stays out: with five demonstrations it lowers the held-out
     cost by noise only (measured on glue-spine: a distractor beside the book, 0.3 mm against
     the book alone), and in a new scene it must be found for nothing.
+
+    ``memo``: a dict kept between calls on the same paths, frame poses (by frame name), K and seed,
+    so a subset judged once is not fitted again (the pipeline judges two overlapping lead sets).
 
     Returns
     -------
@@ -165,8 +168,14 @@ def choose_frames(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_
     judged, table = [], []
     for size in sizes:
         for subset in itertools.combinations(pool, size):
-            chosen, rows = choose_orientations(paths, lead_poses[:, list(subset)], [specs[i] for i in subset],
-                                               n_components, seed)
+            key = tuple(specs[i].name for i in subset)
+            if memo is not None and key in memo:
+                chosen, rows = memo[key]
+            else:
+                chosen, rows = choose_orientations(paths, lead_poses[:, list(subset)], [specs[i] for i in subset],
+                                                   n_components, seed)
+                if memo is not None:
+                    memo[key] = (chosen, rows)
             row = min(rows, key=lambda r: r["loo_cost_m"]) if rows else {"loo_cost_m": float("nan"), "loo_se_m": 0.0}
             olf = [s.name for s in chosen if not s.oriented]
             table.append({"frames": [specs[i].name for i in subset], "orientation_less": olf,

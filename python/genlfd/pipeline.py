@@ -19,13 +19,16 @@ from genlfd.orientation import MAX_JOINT_SUBSETS, choose_frames, choose_orientat
 from genlfd.frame_spec import COLUMNS, FrameSpec, ImageFrames
 from genlfd.task_model import TaskModel, model_frames, model_layout
 
-DEFAULT_COMPONENTS = 10  # with the ends held (genlfd.fitting): 8-12 all give d_start ~1 mm or less
+# K when it is not chosen (fewer than 3 training demonstrations) and while the relevant frames are
+# judged; with the ends held (genlfd.fitting): 8-12 all give d_start ~1 mm or less.
+DEFAULT_COMPONENTS = 10
 MAX_LEADS = 25
 DEFAULT_RELEVANT = 2  # most relevant frames chosen when n_relevant is not given
 # A lone keypoint is fragile in a new image (one missed match loses the object; nothing to infer it
 # from): measured on handover, the search picked a singleton that the validation image did not show.
-# The simulated workcell's small box yields only singleton groups, so its image source uses 1.
-MIN_GROUP_SIZE = 2
+# So groups of two or more are preferred (genlfd.model_choice.GROUP_SIZES), and singletons are used
+# when they clearly help on held-out demonstrations or when there is nothing else (the simulated
+# workcell's small box yields only singleton groups).
 
 
 @dataclass
@@ -113,10 +116,10 @@ def image_candidates(tr, detector: str = "sift", rule: str = "tolerance"):
     return frames, frames.group(rule), use_depth
 
 
-def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_components: int = DEFAULT_COMPONENTS,
+def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, n_components: Optional[int] = None,
           n_relevant: Union[int, str, None] = None, seed: int = 0, detector: str = "sift", rule: str = "tolerance",
           hand: Optional[bool] = None, drop_inconsistent: bool = True,
-          min_group_size: int = MIN_GROUP_SIZE) -> tuple:
+          min_group_size: Optional[int] = None) -> tuple:
     """Train a task model on the training demonstrations of a folder.
 
     Parameters
@@ -126,8 +129,13 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
     frames : {"image", "known"}, optional
         ``image`` (default): frames found in the demonstration images. ``known``: the known frames a
         simulator recorded with the folder.
-    model : {"tpgmm", "ring"}
-    n_components : int
+    model : {"tpgmm", "ring"}, optional
+        None (default): chosen leave-one-out (:func:`genlfd.model_choice.choose_model`: the ring
+        model only when it beats the plain one by more than one standard error; never when the
+        demonstrations carry a gripper yaw, which only the plain model learns).
+    n_components : int, optional
+        Components K. None (default): chosen leave-one-out on the relevant frames among
+        :data:`genlfd.model_choice.COMPONENT_GRID`, the fewest within one standard error of the best.
     n_relevant : int, "auto" or None
         Relevant frames among the leads (section 8). None (default): one or
         :data:`DEFAULT_RELEVANT`, whichever the leave-one-out choice of
@@ -137,8 +145,11 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
         Seeds EM initialisation and the relevant-frame search.
     hand : bool, optional
         Image frames: add the hand frame (default: when a hand is found in every training image).
-    min_group_size : int, default 2
-        Image frames: smallest group whose lead is a candidate for the relevant frames.
+    min_group_size : int, optional
+        Image frames: smallest group whose lead is a candidate for the relevant frames. None
+        (default): 2 (a lone keypoint is fragile in a new image), or 1 when the relevant frames
+        chosen among all groups beat those among groups of two or more by more than one standard
+        error on the held-out demonstrations, or when no group has two members.
     drop_inconsistent : bool, default True
         Image frames: leave out training demonstrations whose image and path disagree
         (:func:`genlfd.check_consistency` over all the folder's demonstrations, needs >= 3).
@@ -147,20 +158,25 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
     -------
     task_model : TaskModel
     summary : dict
-        JSON-able: frames found, groups, leads, relevant frames and costs, OLF flags, training d_total.
+        JSON-able: frames found, groups, leads, relevant frames and costs, OLF flags, training
+        d_total; ``choices``: per automatic setting (``min_group_size``, ``model``,
+        ``n_components``) the value, ``by`` ("option", "leave-one-out" or "default") and why.
     """
     from genlfd import metrics
     from genlfd.demos import load_demonstrations
 
-    if model not in ("tpgmm", "ring"):
-        raise InvalidInput(f"model must be 'tpgmm' or 'ring', got {model!r}")
-    if isinstance(n_components, bool) or not isinstance(n_components, (int, np.integer)) or n_components < 1:
-        raise InvalidInput(f"components must be a positive integer, got {n_components!r}")
+    if model not in (None, "tpgmm", "ring"):
+        raise InvalidInput(f"model must be 'tpgmm', 'ring' or None (chosen), got {model!r}")
+    if n_components is not None and (isinstance(n_components, bool) or not isinstance(n_components, (int, np.integer))
+                                     or n_components < 1):
+        raise InvalidInput(f"components must be a positive integer or None (chosen), got {n_components!r}")
     k = n_relevant
     if k is not None and k != "auto" and (isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1):
         raise InvalidInput(f"n_relevant must be a positive integer, 'auto' or None (chosen), got {k!r}")
-    if isinstance(min_group_size, bool) or not isinstance(min_group_size, (int, np.integer)) or min_group_size < 1:
-        raise InvalidInput(f"min_group_size must be a positive integer (1 = any group), got {min_group_size!r}")
+    if min_group_size is not None and (isinstance(min_group_size, bool) or not isinstance(min_group_size, (int, np.integer))
+                                       or min_group_size < 1):
+        raise InvalidInput(f"min_group_size must be a positive integer (1 = any group) or None (chosen), "
+                           f"got {min_group_size!r}")
     ds = load_demonstrations(folder)
     tr = _training(ds, folder)
     if frames is None:
@@ -181,71 +197,58 @@ def train(folder, *, frames: Optional[str] = None, model: str = "tpgmm", n_compo
     paths = [np.asarray(p, float)[:, cols] for p in tr.paths]
     _refuse_identical(paths, tr, folder)
     summary: dict = {"folder": str(folder), "task": ds.name, "frames": frames, "model": model,
-                     "n_components": int(n_components), "training": list(tr.indices), "seed": int(seed),
+                     "n_components": n_components, "training": list(tr.indices), "seed": int(seed),
                      "dropped_inconsistent": dropped,
                      # 2-D paths drawn on photos: these columns were not taught (genlfd.demos.thesis)
                      "planar_paths": list(ds.metadata.get("planar_paths", []))}
+    choices: dict = {}
+    # The relevant frames are judged with the plain model unless rings were asked for (GENLFD.md 5-7
+    # then decide the orientations), at the default K until K is chosen on the frames kept.
+    frame_model = "ring" if model == "ring" else "tpgmm"
+    k_frames = DEFAULT_COMPONENTS if n_components is None else int(n_components)
+
+    memo: dict = {}  # subsets judged leave-one-out, shared by the group sizes' lead sets
+
+    def judge(specs, all_poses):
+        return _relevant_frames(paths, all_poses, specs, k, frame_model, k_frames, seed, memo)
+
     image = None
     if frames == "known":
         if tr.known_frames is None:
             raise InvalidInput(f"{folder}: no known frames in this folder; use --frames image")
         specs = [FrameSpec(n, "known") for n in tr.known_frames]
-        all_poses = [np.array([[tr.known_frames[s.name][m][k] for k in (0, 1, 3)] for s in specs])
+        all_poses = [np.array([[tr.known_frames[s.name][m][c] for c in (0, 1, 3)] for s in specs])
                      for m in range(len(tr))]
         summary["known_frames"] = [s.name for s in specs]
+        chosen = judge(specs, all_poses)
     else:
         cand, groups, use_depth = image_candidates(tr, detector, rule)
-        keep = [g for g in range(groups.n_groups) if groups.sizes[g] >= min_group_size]
-        keep = sorted(keep, key=lambda g: -cand.mean_responses[groups.leads[g]])[:MAX_LEADS]
-        if not keep:
-            raise InvalidInput(f"{folder}: no object found in the training images ({cand.n_frames} candidate frames, "
-                               f"none in a group of >= {min_group_size}); are the demonstration images of one scene?")
-        lead_poses = groups.lead_poses(keep)  # (M, G, 3)
-        specs = [FrameSpec(f"g{g}", "group", group=g) for g in keep]
-        all_poses = [lead_poses[m] for m in range(len(tr))]
         hand_poses = _hand_poses(tr) if hand is not False else None
         if hand and hand_poses is None:
             raise InvalidInput(f"{folder}: no hand found in every training image, so there is no hand frame")
-        if hand_poses is not None:
-            specs.append(FrameSpec("hand", "hand", oriented=True))
-            all_poses = [np.vstack([p, h[None]]) for p, h in zip(all_poses, hand_poses)]
+        chosen, leads, choices["min_group_size"] = _choose_group_size(cand, groups, hand_poses, min_group_size, judge,
+                                                                      folder)
         summary.update(candidate_frames=int(cand.n_frames), groups=int(groups.n_groups),
                        matches_per_image=list(cand.matches_per_image), depth=bool(use_depth),
-                       leads=[s.name for s in specs], hand=hand_poses is not None)
+                       leads=[s.name for s in leads], hand=hand_poses is not None,
+                       min_group_size=choices["min_group_size"]["value"])
         image = ImageFrames(groups, {}, rule, use_depth)
-    if k is not None and k != "auto" and k > len(specs):
-        raise InvalidInput(f"n_relevant {k} is more than the {len(specs)} candidate frames found "
-                           f"({', '.join(s.name for s in specs)}); ask for at most {len(specs)} or 'auto'")
-    demos = _demonstrations(paths, all_poses, specs)
-    decided = False  # orientations chosen together with the relevant frames
-    chosen_k = k is None  # how many frames is chosen too: one or two, leave-one-out
-    if chosen_k:
-        k = min(DEFAULT_RELEVANT, len(specs))
-    if k == "auto" or k < len(specs) or chosen_k:
-        pool = None
-        joint = model == "tpgmm" and k != "auto" and len(tr) >= 3
-        if not (joint and comb(len(specs), k) <= MAX_JOINT_SUBSETS):
-            pool = _in_sample_search(demos, specs, k, n_components, seed, summary, widen=joint)
-            if not joint:
-                specs, all_poses = [specs[i] for i in pool], [p[pool] for p in all_poses]
-                summary["relevant"] = [{"frame": s.name} for s in specs]
-        if joint:
-            rel, specs, table = choose_frames(np.stack(paths), np.stack(all_poses), specs,
-                                              ("at most", k) if chosen_k else k, n_components, seed, candidates=pool)
-            all_poses = [p[rel] for p in all_poses]
-            summary["frame_choice"] = table
-            summary["relevant"] = [{"frame": s.name} for s in specs]
-            decided = True
+    summary.update(chosen.info)
+    specs, all_poses = chosen.specs, chosen.poses
     poses = np.stack(all_poses)  # (M, P, 3)
+    has_yaw = "yaw" in tr.columns
+    if model != "ring" and not chosen.decided:  # orientations are the plain model's (a ring model decides its own)
+        specs, table = choose_orientations(np.stack(paths), poses, specs, k_frames, seed)
+        summary["orientation_choice"] = table
+    model, n_components, specs, model_choices = _choose_model(np.stack(paths), poses, specs, model, n_components,
+                                                              seed, has_yaw)
+    choices.update(model_choices)
+    summary.update(model=model, n_components=int(n_components), choices=choices)
     yaw_order = 0
-    if model == "tpgmm":  # a ring model decides orientation-less frames itself (GENLFD.md 5-7)
-        if not decided:
-            specs, table = choose_orientations(np.stack(paths), poses, specs, n_components, seed)
-            summary["orientation_choice"] = table
-        if "yaw" in tr.columns:
-            yaw = np.stack([np.asarray(p, float)[:, tr.column("yaw")] for p in tr.paths])
-            yaw_order = choose_yaw_order(yaw, poses[:, :, 2])
-            summary["yaw_order"] = yaw_order
+    if model == "tpgmm" and has_yaw:
+        yaw = np.stack([np.asarray(p, float)[:, tr.column("yaw")] for p in tr.paths])
+        yaw_order = choose_yaw_order(yaw, poses[:, :, 2])
+        summary["yaw_order"] = yaw_order
     model_paths = [_with_yaw(p, y, yaw_order) for p, y in zip(paths, yaw)] if yaw_order else paths
     demos = _demonstrations(model_paths, poses, specs, yaw_order)
     fitted = _fit(model, demos, n_components, seed, yaw_order)
@@ -271,6 +274,161 @@ def _refuse_identical(paths, tr, folder) -> None:
     if len(same) == len(paths):
         raise InvalidInput(f"{folder}: the {len(paths)} training demonstrations {list(tr.indices)} are all the same "
                            "path; record each one in a scene with the objects moved")
+
+
+@dataclass
+class _FrameChoice:
+    """The relevant frames of one candidate lead set: their specs and poses (M x (P, 3)), whether
+    their orientations were chosen with them, the summary entries, and the held-out (cost, standard
+    error) of the choice in metres when it was judged leave-one-out."""
+
+    specs: list
+    poses: list
+    decided: bool
+    info: dict
+    score: Optional[tuple] = None
+
+
+def _relevant_frames(paths, all_poses, specs, k, frame_model: str, n_components: int, seed: int,
+                     memo: Optional[dict] = None) -> _FrameChoice:
+    """The relevant frames among ``specs`` (GENLFD.md 8 and :func:`genlfd.orientation.choose_frames`).
+
+    ``k``: None (one or :data:`DEFAULT_RELEVANT`, leave-one-out), an integer, or "auto" (the
+    in-sample search decides). Held-out judgement needs the plain model and >= 3 demonstrations."""
+    info: dict = {}
+    if k is not None and k != "auto" and k > len(specs):
+        raise InvalidInput(f"n_relevant {k} is more than the {len(specs)} candidate frames found "
+                           f"({', '.join(s.name for s in specs)}); ask for at most {len(specs)} or 'auto'")
+    demos = _demonstrations(paths, all_poses, specs)
+    decided, score = False, None  # orientations chosen together with the relevant frames
+    chosen_k = k is None  # how many frames is chosen too: one or two, leave-one-out
+    if chosen_k:
+        k = min(DEFAULT_RELEVANT, len(specs))
+    if k == "auto" or k < len(specs) or chosen_k:
+        pool = None
+        joint = frame_model == "tpgmm" and k != "auto" and len(paths) >= 3
+        if not (joint and comb(len(specs), k) <= MAX_JOINT_SUBSETS):
+            pool = _in_sample_search(demos, specs, k, n_components, seed, info, widen=joint)
+            if not joint:
+                specs, all_poses = [specs[i] for i in pool], [p[pool] for p in all_poses]
+                info["relevant"] = [{"frame": s.name} for s in specs]
+        if joint:
+            rel, specs, table = choose_frames(np.stack(paths), np.stack(all_poses), specs,
+                                              ("at most", k) if chosen_k else k, n_components, seed, candidates=pool,
+                                              memo=memo)
+            all_poses = [p[rel] for p in all_poses]
+            info["frame_choice"] = table
+            info["relevant"] = [{"frame": s.name} for s in specs]
+            decided = True
+            names = [s.name for s in specs]
+            row = next(r for r in table if r["frames"] == names)
+            if np.isfinite(row["loo_cost_m"]):
+                score = (row["loo_cost_m"], row["loo_se_m"])
+    return _FrameChoice(list(specs), list(all_poses), decided, info, score)
+
+
+def _image_leads(cand, groups, min_group_size: int, hand_poses) -> Optional[tuple]:
+    """The lead frames (specs, M x (P, 3) poses) of the groups of >= ``min_group_size`` members,
+    at most :data:`MAX_LEADS` by response, plus the hand; None when no group is that large."""
+    keep = [g for g in range(groups.n_groups) if groups.sizes[g] >= min_group_size]
+    keep = sorted(keep, key=lambda g: -cand.mean_responses[groups.leads[g]])[:MAX_LEADS]
+    if not keep:
+        return None
+    lead_poses = groups.lead_poses(keep)  # (M, G, 3)
+    specs = [FrameSpec(f"g{g}", "group", group=g) for g in keep]
+    all_poses = [lead_poses[m] for m in range(lead_poses.shape[0])]
+    if hand_poses is not None:
+        specs.append(FrameSpec("hand", "hand", oriented=True))
+        all_poses = [np.vstack([p, h[None]]) for p, h in zip(all_poses, hand_poses)]
+    return specs, all_poses
+
+
+def _choose_group_size(cand, groups, hand_poses, requested: Optional[int], judge, folder) -> tuple:
+    """The smallest group a lead may come from: ``requested``, or each of
+    :data:`genlfd.model_choice.GROUP_SIZES` whose leads differ, judged by the held-out error of the
+    relevant frames ``judge(specs, poses)`` chooses among them (one-standard-error rule towards
+    larger groups). Returns (the chosen :class:`_FrameChoice`, its leads' specs, the choice)."""
+    from genlfd.model_choice import GROUP_SIZES, choose_group_size
+
+    sizes = [int(requested)] if requested is not None else list(GROUP_SIZES)
+    options = []
+    for size in sizes:
+        leads = _image_leads(cand, groups, size, hand_poses)
+        if leads is not None and not (options and [s.name for s in leads[0]] == [s.name for s in options[-1][1]]):
+            options.append((size, *leads))
+    if not options:
+        raise InvalidInput(f"{folder}: no object found in the training images ({cand.n_frames} candidate frames, "
+                           f"none in a group of >= {min(sizes)}); are the demonstration images of one scene?")
+    rows, judged = [], []
+    for size, specs, poses in options:
+        try:
+            result = judge(specs, poses)
+        except InvalidInput as e:  # e.g. fewer leads than --n-relevant asks for: that size is out
+            if len(options) == 1:
+                raise
+            rows.append({"min_group_size": size, "leads": len(specs), "loo_cost_m": None, "loo_se_m": None,
+                         "error": str(e)})
+            continue
+        cost, se = result.score if result.score is not None else (None, None)
+        rows.append({"min_group_size": size, "leads": len(specs), "relevant": [s.name for s in result.specs],
+                     "loo_cost_m": cost, "loo_se_m": se})
+        judged.append((size, specs, result))
+    if not judged:
+        raise InvalidInput(rows[-1]["error"])
+    by, why = "option", f"--min-group-size {requested}"
+    if requested is None:
+        if len(options) == 1:
+            by = "default"
+            why = (f"every group has at least {options[0][0]} members" if options[0][0] == sizes[0] else
+                   f"no group has {sizes[0]} or more members") + ", so the leads are the same either way"
+        elif len(judged) == 1:
+            by, why = "default", f"only groups of >= {judged[0][0]} give enough leads ({rows[0].get('error', '')})"
+        elif all(j[2].score is not None for j in judged):
+            best = choose_group_size([r for r in rows if r["loo_cost_m"] is not None])
+            by = "leave-one-out"
+            why = ("held-out error of the relevant frames chosen among each size's leads; the largest groups "
+                   f"within one standard error of the best: {best['min_group_size']}")
+            judged = [j for j in judged if j[0] == best["min_group_size"]]
+        else:
+            by, why = "default", "the relevant frames were not judged on held-out demonstrations"
+    size, specs, result = judged[0]
+    return result, specs, {"value": int(size), "by": by, "why": why, "table": rows}
+
+
+def _choose_model(paths: np.ndarray, poses: np.ndarray, specs, model: Optional[str], n_components: Optional[int],
+                  seed: int, has_yaw: bool) -> tuple:
+    """Plain or ring model and K (:func:`genlfd.model_choice.choose_model`) for the relevant frames,
+    unless both are given. Returns (model, K, the specs the model uses, the choices)."""
+    from genlfd.model_choice import COMPONENT_GRID, choose_model, ring_specs
+
+    kinds = [model] if model is not None else (["tpgmm"] if has_yaw else ["tpgmm", "ring"])
+    grid = [int(n_components)] if n_components is not None else list(COMPONENT_GRID)
+    out = {}
+    if model is not None:
+        out["model"] = {"value": model, "by": "option", "why": f"--model {model}"}
+    elif has_yaw:
+        out["model"] = {"value": "tpgmm", "by": "default", "why": "the demonstrations carry a gripper yaw, which only "
+                        "the plain TP-GMM learns"}
+    if n_components is not None:
+        out["n_components"] = {"value": int(n_components), "by": "option", "why": f"--components {n_components}"}
+    if len(kinds) == 1 and len(grid) == 1:
+        return kinds[0], grid[0], specs, out
+    if len(paths) < 3:  # leave-one-out needs two demonstrations to fit on
+        why = f"{len(paths)} training demonstrations: none to hold out"
+        out.setdefault("model", {"value": "tpgmm", "by": "default", "why": why})
+        out.setdefault("n_components", {"value": DEFAULT_COMPONENTS, "by": "default", "why": why})
+        kind, k = out["model"]["value"], out["n_components"]["value"]
+        return kind, k, ring_specs(specs) if kind == "ring" else specs, out
+    kind, k, table = choose_model(paths, poses, specs, seed, kinds, grid)
+    if "n_components" not in out:
+        out["n_components"] = {"value": int(k), "by": "leave-one-out", "why": "the fewest components whose held-out "
+                               "error (plain TP-GMM) is within one standard error of the best", "table":
+                               [r for r in table if r["model"] == "tpgmm"]}
+    if "model" not in out:
+        out["model"] = {"value": kind, "by": "leave-one-out", "why": f"at K={k}, the ring model is chosen only when "
+                        "its held-out error is more than one standard error below the plain one's", "table":
+                        [r for r in table if r["n_components"] == k]}
+    return kind, int(k), ring_specs(specs) if kind == "ring" else specs, out
 
 
 def _in_sample_search(demos, specs, k, n_components: int, seed: int, summary: dict, widen: bool) -> list:

@@ -33,8 +33,9 @@ def register(subparsers) -> None:
     parser.add_argument("--scenes", type=_at_least(1), default=None,
                         help="held-out scenes to reproduce (default: 20 simulated, 5 synthetic)")
     parser.add_argument("--task", default="pick-and-place", help="simulated task (default: %(default)s)")
-    parser.add_argument("--model", choices=("tpgmm", "ring"), default="tpgmm",
-                        help="simulated run: TP-GMM (orientation-less frames chosen leave-one-out) or RingTPGMM")
+    parser.add_argument("--model", choices=("tpgmm", "ring"), default=None,
+                        help="simulated run: TP-GMM (orientation-less frames chosen leave-one-out) or RingTPGMM "
+                        "(default: chosen on held-out demonstrations, as genlfd train does)")
     parser.add_argument("--frames", choices=("image", "known"), default="image",
                         help="simulated run: frames found in the camera image, or the objects' true poses "
                         "(default: %(default)s)")

@@ -13,12 +13,12 @@ import argparse
 import sys
 from pathlib import Path
 
-from genlfd._arguments import seed
+from genlfd._arguments import positive, seed
 from genlfd.report.table import emit_json
 
 
 def register(subparsers) -> None:
-    from genlfd.sim.run import ALL_TASKS, DEFAULT_COMPONENTS
+    from genlfd.sim.run import ALL_TASKS
     from genlfd.sim.tasks import TASKS
 
     parser = subparsers.add_parser(
@@ -35,10 +35,12 @@ def register(subparsers) -> None:
                         help="training demonstrations to teach, as in teach and demo (default: %(default)s)")
     parser.add_argument("--from", dest="folder", type=Path, default=None, metavar="DIR",
                         help="train on this recorded demonstration folder (its training split) instead of teaching")
-    parser.add_argument("--components", type=int, default=DEFAULT_COMPONENTS, help="TP-GMM components K (default: %(default)s)")
-    parser.add_argument("--model", choices=("tpgmm", "ring"), default="tpgmm",
+    parser.add_argument("--components", type=positive, default=None,
+                        help="TP-GMM components K (default: chosen on held-out demonstrations, as genlfd train does)")
+    parser.add_argument("--model", choices=("tpgmm", "ring"), default=None,
                         help="tpgmm: TP-GMM whose orientation-less frames are chosen leave-one-out; ring: RingTPGMM "
-                        "(ring Gaussians around orientation-less leads, GENLFD.md 5-7) (default: %(default)s)")
+                        "(ring Gaussians around orientation-less leads, GENLFD.md 5-7) (default: chosen on held-out "
+                        "demonstrations, as genlfd train does)")
     parser.add_argument("--frames", choices=("image", "known"), default="image",
                         help="image: frames found in the camera image (the robot's only sensor); known: the objects' "
                         "true poses, for comparison (default: %(default)s)")

@@ -2,7 +2,9 @@
 
 Frames ``image`` (default): candidate frames in the training images -> redundant-frame groups ->
 lead frames (+ the hand frame when a hand is seen in every image) -> the relevant frames and
-their orientations, judged on held-out demonstrations -> the final model on the relevant frames.
+their orientations, judged on held-out demonstrations -> plain or ring model and its number of
+components, judged the same way -> the final model on the relevant frames. Whatever is not given
+as an option is chosen from the demonstrations, and the summary says what and why.
 Frames ``known``: the folder's known frames (a simulator's recording). Writes the task model (docs/task-model-format.md) and prints a summary.
 """
 
@@ -11,13 +13,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from genlfd._arguments import description, output_file, seed
+from genlfd._arguments import description, output_file, positive, seed
 from genlfd.report.table import emit_json, format_table
 
 
 def register(subparsers) -> None:
-    from genlfd.pipeline import DEFAULT_COMPONENTS
-
     p = subparsers.add_parser("train", help="train a task model on a demonstration folder",
                               description=description(__doc__))
     p.add_argument("folder", type=Path, help="demonstration folder (task.json + images + paths)")
@@ -25,15 +25,20 @@ def register(subparsers) -> None:
     p.add_argument("--frames", choices=("image", "known"), default="image",
                    help="where frames come from: the demonstration images (default), or the known frames a "
                    "simulator recorded (for comparison)")
-    p.add_argument("--model", choices=("tpgmm", "ring"), default="tpgmm", help="TP-GMM or ring TP-GMM (default: %(default)s)")
-    p.add_argument("--components", type=int, default=DEFAULT_COMPONENTS, help="Gaussian components K (default: %(default)s)")
+    p.add_argument("--model", choices=("tpgmm", "ring"), default=None,
+                   help="TP-GMM or ring TP-GMM (default: chosen on held-out demonstrations; rings only when "
+                   "they beat the plain model by more than one standard error)")
+    p.add_argument("--components", type=positive, default=None,
+                   help="Gaussian components K (default: chosen on held-out demonstrations among 4, 6, 8, 10, 12: "
+                   "the fewest within one standard error of the best)")
     p.add_argument("--n-relevant", default=None,
                    help="relevant frames among the leads: an integer, or 'auto' (the in-sample search decides); "
                    "default: one or two, chosen on held-out demonstrations")
     p.add_argument("--seed", type=seed, default=0, help="seed of EM and the relevant-frame search (default: 0)")
     p.add_argument("--detector", choices=("sift", "orb", "akaze"), default="sift")
-    p.add_argument("--min-group-size", type=int, default=2,
-                   help="image frames: smallest redundant-frame group whose lead may be relevant (default: 2)")
+    p.add_argument("--min-group-size", type=int, default=None,
+                   help="image frames: smallest redundant-frame group whose lead may be relevant (default: 2, or 1 "
+                   "when single keypoints do better on held-out demonstrations by more than one standard error)")
     p.add_argument("--keep-inconsistent", action="store_true",
                    help="image frames: train on every training demonstration, even one whose image and path disagree")
     p.add_argument("--json", action="store_true", help="print one JSON object as the last line")
@@ -41,9 +46,13 @@ def register(subparsers) -> None:
 
 
 def parse_n_relevant(text):
+    """None (not given): one or two frames, chosen on held-out demonstrations; 'auto': the
+    in-sample search decides; else a positive integer."""
     from genlfd.errors import InvalidInput
 
-    if text is None or text == "auto":
+    if text is None:
+        return None
+    if text == "auto":
         return "auto"
     try:
         k = int(text)
@@ -96,8 +105,28 @@ def print_summary(s: dict) -> None:
         print(f"gripper yaw learnt, the same every {360 // s['yaw_order']} degrees (yaw order {s['yaw_order']})")
     if "olf_flags" in s:
         print("frames: " + ", ".join(f"{k} {'OLF' if v else 'OF'}" for k, v in s["olf_flags"].items()))
+    print_choices(s.get("choices", {}))
     print(f"training d_total {s['training_d_total'] * 1000:.2f} mm (mean over the training demonstrations, x-y)")
     print(f"wrote {s['model_file']}")
+
+
+NAMES = {"min_group_size": "smallest group", "n_components": "components K", "model": "model"}
+
+
+def print_choices(choices: dict) -> None:
+    """What was chosen for each setting the user did not give, and why (the held-out errors)."""
+    for key in ("min_group_size", "n_components", "model"):
+        c = choices.get(key)
+        if c is None:
+            continue
+        print(f"{NAMES[key]}: {c['value']} ({c['by']}: {c['why']})")
+        rows = c.get("table") or []
+        if c["by"] == "leave-one-out" and rows:
+            label = "min group size" if key == "min_group_size" else "model, K"
+            print(format_table([label, "held-out error mm", "+- 1 s.e. mm"], [
+                [str(r["min_group_size"]) if key == "min_group_size" else f"{r['model']}, {r['n_components']}",
+                 "-" if r["loo_cost_m"] is None else f"{r['loo_cost_m'] * 1000:.1f}",
+                 "-" if r["loo_se_m"] is None else f"{r['loo_se_m'] * 1000:.1f}"] for r in rows]))
 
 
 def main(args: argparse.Namespace) -> int:

@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 
 from genlfd.errors import InvalidInput
-from genlfd.pipeline import DEFAULT_COMPONENTS  # one default for every command
 from genlfd.sim.evaluation import FAILURES, evaluate
 from genlfd.sim.progress import ProgressBar
 from genlfd.sim.scene import Scene
@@ -27,9 +27,10 @@ THESIS_SUCCESS = {"pick-and-place": 0.60, "sorting": 0.50, "handover": 0.82, "gl
 ALL_TASKS = ("pick-and-place", "sorting", "handover", "glue-spine", "obstacle", "occlusion")
 
 
-def train_contenders(folder, task, frames: str = "image", n_components: int = DEFAULT_COMPONENTS, seed: int = 0,
-                      model: str = "tpgmm"):
-    """Train on a recorded folder with the ordinary pipeline; returns the task model, its training
+def train_contenders(folder, task, frames: str = "image", n_components: Optional[int] = None, seed: int = 0,
+                      model: Optional[str] = None):
+    """Train on a recorded folder with the ordinary pipeline (model kind and K chosen there when
+    None, as ``genlfd train`` chooses them); returns the task model, its training
     summary, the frames' ground truth (for scoring) and the contenders to evaluate
     (:func:`contenders`)."""
     from genlfd.pipeline import train
@@ -186,7 +187,7 @@ def _contenders_total(frames: str) -> int:
 
 
 def run_evaluate(task_name: str, trials: int, seed: int, demos_folder=None, n_demos: int = N_DEMOS,
-                 n_components: int = DEFAULT_COMPONENTS, show_progress: bool = True, model: str = "tpgmm",
+                 n_components: Optional[int] = None, show_progress: bool = True, model: Optional[str] = None,
                  frames: str = "image", jobs: int = 1) -> dict:
     """Teach (or load) demonstrations, train, and evaluate every contender over ``trials`` new
     scenes, in ``jobs`` processes (:func:`evaluate_parallel`)."""
@@ -213,13 +214,13 @@ def run_evaluate(task_name: str, trials: int, seed: int, demos_folder=None, n_de
         if tmp is not None:
             tmp.cleanup()
     out = figures(result, summary, truth)
-    out.update(task=task.name, seed=int(seed), n_demos=len(summary["training"]), n_components=int(n_components),
-               model=model, frames=frames, thesis_success_rate=THESIS_SUCCESS.get(task.name))
+    out.update(task=task.name, seed=int(seed), n_demos=len(summary["training"]), n_components=summary["n_components"],
+               model=summary["model"], choices=summary.get("choices", {}), frames=frames, thesis_success_rate=THESIS_SUCCESS.get(task.name))
     return out
 
 
-def run_demo(output, seed: int = 0, n_demos: int = N_DEMOS, n_scenes: int = 20, n_components: int = DEFAULT_COMPONENTS,
-             task_name: str = "pick-and-place", show_progress: bool = True, model: str = "tpgmm",
+def run_demo(output, seed: int = 0, n_demos: int = N_DEMOS, n_scenes: int = 20, n_components: Optional[int] = None,
+             task_name: str = "pick-and-place", show_progress: bool = True, model: Optional[str] = None,
              frames: str = "image") -> dict:
     """Record demonstrations, train, test on new scenes, write the report folder; return the figures."""
     from genlfd.report.sim_report import write_sim_report
@@ -243,7 +244,8 @@ def run_demo(output, seed: int = 0, n_demos: int = N_DEMOS, n_scenes: int = 20, 
                           progress=lambda: bar.advance(1), keep_images=True)
         bar.set_stage("writing the report")
         out = figures(result, summary, truth)
-        out.update(task=task.name, seed=int(seed), n_demos=len(demos), n_components=int(n_components), model=model,
+        out.update(task=task.name, seed=int(seed), n_demos=len(demos), n_components=summary["n_components"],
+                   model=summary["model"], choices=summary.get("choices", {}),
                    demonstrations=str(demo_folder), model_file=str(output / "task.model"), frames=frames)
         index = write_sim_report(output, scene.camera, demos, result["model"]["trials"], out,
                                  train_frames=training_frames(task_model, demos))

@@ -1,0 +1,150 @@
+"""What ``genlfd train`` chooses from the demonstrations instead of asking the user: plain or ring
+TP-GMM, the number of components K, and the smallest redundant-frame group a lead may come from.
+
+Every choice is judged as the relevant frames are (:func:`genlfd.orientation.choose_frames`): fit
+on all training demonstrations but one, reproduce the one left out from its own frame poses, and
+average the x-y distance over the held-out demonstrations. Five demonstrations can be fitted by
+almost any model; a held-out one tells a model that generalises from one that memorises. Among
+the candidates, the *simplest* whose held-out error lies within one standard error of the best
+wins (the one-standard-error rule): a plain TP-GMM before a ring model, fewer components before
+more, larger groups before smaller. A more complex choice must earn its place by more than the
+noise of five folds.
+
+The fits are the core's (``genlfd.TPGMM`` through :func:`genlfd.fitting.fit_pipeline_tpgmm`,
+``genlfd.RingTPGMM``); this module only decides which to keep.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Callable, Optional, Sequence
+
+import numpy as np
+
+from genlfd.errors import GenlfdError, InvalidInput
+
+KINDS = ("tpgmm", "ring")  # simplest first
+COMPONENT_GRID = (4, 6, 8, 10, 12)  # K tried; 8-12 measured alike on the ends (genlfd.fitting)
+GROUP_SIZES = (2, 1)  # smallest group of a lead, simplest (fewest, sturdiest leads) first
+
+
+def one_standard_error(rows: Sequence[dict], simplicity: Callable[[dict], tuple]) -> dict:
+    """The simplest row (lowest ``simplicity(row)``) whose ``loo_cost_m`` is within one standard
+    error (``loo_se_m``) of the lowest cost; rows without a cost (None, NaN) never win."""
+    scored = [r for r in rows if r.get("loo_cost_m") is not None and np.isfinite(r["loo_cost_m"])]
+    if not scored:
+        raise InvalidInput("no candidate could be judged on held-out demonstrations (every fit failed)")
+    best = min(scored, key=lambda r: r["loo_cost_m"])
+    within = [r for r in scored if r["loo_cost_m"] <= best["loo_cost_m"] + best["loo_se_m"]]
+    return min(within, key=lambda r: (simplicity(r), r["loo_cost_m"]))
+
+
+def ring_specs(specs: Sequence) -> list:
+    """``specs`` as a ring model sees its frames: every frame at its lead, with its rotation; the
+    ring model decides by itself which are orientation-less (GENLFD.md 5-7)."""
+    return [replace(s, oriented=True, anchor=(0.0, 0.0)) for s in specs]
+
+
+def ring_leave_one_out_costs(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
+                             seed: int) -> np.ndarray:
+    """Per held-out demonstration (M,), the mean x-y distance (metres) between it and its
+    reproduction by a ring TP-GMM fitted on the others (frames from ``specs`` at ``lead_poses``
+    (M, P, 3)), rings included."""
+    import genlfd
+    from genlfd.task_model import model_frames, model_layout
+
+    M = len(paths)
+    frames = [model_frames(specs, 0, lead_poses[m]) for m in range(M)]
+    costs = []
+    for held in range(M):
+        demos = [genlfd.Demonstration(np.ascontiguousarray(paths[m]), frames[m]) for m in range(M) if m != held]
+        fitted = genlfd.RingTPGMM(n_components=n_components, random_state=seed).fit(demos, model_layout(0))
+        means, _ = fitted.reproduce(frames[held], t=paths[held][:, 0])
+        costs.append(np.linalg.norm(np.asarray(means)[:, :2] - paths[held][:, 1:3], axis=1).mean())
+    return np.array(costs)
+
+
+def _row(kind: str, k: int, folds: Optional[np.ndarray], error: Optional[str] = None) -> dict:
+    if folds is None:
+        return {"model": kind, "n_components": int(k), "loo_cost_m": None, "loo_se_m": None, "error": error}
+    return {"model": kind, "n_components": int(k), "loo_cost_m": float(folds.mean()),
+            "loo_se_m": float(folds.std(ddof=1) / np.sqrt(len(folds)))}
+
+
+def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, seed: int = 0,
+                 kinds: Sequence[str] = KINDS, components: Sequence[int] = COMPONENT_GRID) -> tuple:
+    """K, then plain or ring TP-GMM, chosen leave-one-out on the relevant frames.
+
+    K is judged on the plain TP-GMM over ``components`` (the fewest within one standard error of
+    the best); a ring model's reproduction is that TP-GMM with rings on top, and its fit costs
+    about ten plain ones (a smoothed classifying fit and a radius GMM per frame besides), so the
+    ring model is judged once, at that K. Then the ring model must beat the plain one by more
+    than one standard error to be chosen.
+
+    Parameters
+    ----------
+    paths : ndarray (M, T, 5)
+        Columns t, x, y, z, g; M >= 3 (each fold fits on at least two).
+    lead_poses : ndarray (M, P, 3)
+        The relevant frames' lead poses (x, y metres, angle rad).
+    specs : sequence of FrameSpec
+        The relevant frames as the plain model uses them (orientations and anchors chosen); the
+        ring model gets :func:`ring_specs` of them.
+    seed : int
+    kinds : sequence of {"tpgmm", "ring"}
+        The model kinds to choose from (one: only K is chosen, on the plain model as above).
+    components : sequence of int
+        The K to try (one: only the kind is chosen).
+
+    Returns
+    -------
+    kind : str
+    n_components : int
+    table : list of dict
+        Per candidate: ``model``, ``n_components``, ``loo_cost_m`` and ``loo_se_m`` (metres; None
+        with an ``error`` when the fit failed), in the order tried.
+    """
+    from genlfd.orientation import leave_one_out_costs
+
+    paths = np.asarray(paths, float)
+    lead_poses = np.asarray(lead_poses, float)
+    if len(paths) < 3:
+        raise InvalidInput(f"choosing a model leave-one-out needs at least 3 demonstrations, got {len(paths)}")
+    kinds, components = list(kinds), [int(k) for k in components]
+    if not kinds or any(k not in KINDS for k in kinds) or not components or min(components) < 1:
+        raise InvalidInput(f"kinds must be among {KINDS} and components positive, got {kinds} and {components}")
+
+    def judged(kind: str, k: int) -> dict:
+        try:
+            if kind == "tpgmm":
+                return _row(kind, k, leave_one_out_costs(paths, lead_poses, specs, k, seed))
+            return _row(kind, k, ring_leave_one_out_costs(paths, lead_poses, ring_specs(specs), k, seed))
+        except GenlfdError as e:  # e.g. too few samples for K components: that candidate is out
+            return _row(kind, k, None, f"{type(e).__name__}: {e}")
+
+    table: list = []
+    if len(components) > 1:
+        table = [judged("tpgmm", k) for k in components]
+        k_best = one_standard_error(table, lambda r: (r["n_components"],))["n_components"]
+    else:
+        k_best = components[0]
+    if len(kinds) == 1:
+        return kinds[0], k_best, table
+    plain = next((r for r in table if r["n_components"] == k_best), None)
+    if plain is None:
+        plain = judged("tpgmm", k_best)
+        table.append(plain)
+    ring = judged("ring", k_best)
+    table.append(ring)
+    best = one_standard_error([plain, ring], lambda r: (KINDS.index(r["model"]),))
+    return best["model"], k_best, table
+
+
+def choose_group_size(rows: Sequence[dict]) -> dict:
+    """The smallest-group choice among ``rows`` (each ``min_group_size``, ``loo_cost_m``,
+    ``loo_se_m`` of its best relevant frames): the largest size within one standard error."""
+    return one_standard_error(rows, lambda r: -r["min_group_size"])
+
+
+__all__ = ["COMPONENT_GRID", "GROUP_SIZES", "KINDS", "choose_group_size", "choose_model", "one_standard_error",
+           "ring_leave_one_out_costs", "ring_specs"]

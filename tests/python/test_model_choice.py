@@ -1,0 +1,159 @@
+"""genlfd train chooses plain or ring model and K leave-one-out (genlfd.model_choice), obeys an
+explicit option, and says what it chose and why.
+
+Two hand-built known-frame tasks, geometry written here:
+
+- **stand-off** (rings win): the path runs straight from a start frame towards a target and stops
+  0.1 m short of it; the direction from start to target is drawn from the whole circle and both
+  frames' angles are random, so no frame's rotation says where the path goes, only the distance
+  to the target does. A ring around the target knows that distance; a plain model cannot know the
+  side, so its held-out error is of the order of the stand-off.
+- **slide** (rings lose): from a fixed home the path reaches a point 0.1 m from the target along
+  the target's x-axis, then slides a quarter circle at that radius. Which way it slides is the
+  target's rotation; a ring keeps the radius and knows nothing of the direction.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from genlfd.errors import InvalidInput
+from genlfd.model_choice import COMPONENT_GRID, one_standard_error
+from genlfd.pipeline import train
+
+T = 100
+M = 6  # 5 training, 1 validation
+
+
+def standoff(seed: int):
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.02, 2.0, T)
+    paths, frames = [], []
+    for _ in range(M):
+        start = rng.uniform(-0.2, 0.2, 2)
+        phi = rng.uniform(0, 2 * np.pi)
+        u = np.array([np.cos(phi), np.sin(phi)])
+        target = start + 0.4 * u
+        xy = start + np.outer(t / t[-1] * 0.3, u) + rng.normal(0, 0.002, (T, 2))
+        paths.append(np.column_stack([t, xy, np.full(T, 0.1), np.zeros(T)]))
+        frames.append({"start": (*start, 0.0, rng.uniform(-np.pi, np.pi)),
+                       "target": (*target, 0.0, rng.uniform(-np.pi, np.pi))})
+    return paths, frames
+
+
+def slide(seed: int):
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.02, 2.0, T)
+    s = t / t[-1]
+    paths, frames = [], []
+    for _ in range(M):
+        phi, th = rng.uniform(-0.5, 0.5), rng.uniform(-1.5, 1.5)
+        target = 0.35 * np.array([np.cos(phi), np.sin(phi)])
+        reach = target + 0.1 * np.array([np.cos(th), np.sin(th)])
+        a = th + np.clip((s - 0.6) / 0.4, 0, 1) * np.pi / 2
+        xy = np.where((s < 0.6)[:, None], (s / 0.6)[:, None] * reach,
+                      target + 0.1 * np.column_stack([np.cos(a), np.sin(a)]))
+        paths.append(np.column_stack([t, xy + rng.normal(0, 0.002, (T, 2)), np.full(T, 0.1), np.zeros(T)]))
+        frames.append({"home": (0.0, 0.0, 0.0, 0.0), "target": (*target, 0.0, th)})
+    return paths, frames
+
+
+def write_folder(folder, name, task):
+    from genlfd.camera import Camera
+    from genlfd.demos import DemoFolderWriter
+
+    cam = Camera.from_intrinsics_pose(100.0, 100.0, 31.5, 23.5, 64, 48, [[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0],
+                                      [0.0, 0.0, -1.0]], [0.0, 0.0, 1.0], plane_z=0.0)
+    w = DemoFolderWriter(folder, name, cam, image_format="png")
+    rng = np.random.default_rng(0)
+    for path, frames in zip(*task):
+        w.add(rng.integers(0, 255, (48, 64, 3), dtype=np.uint8), path, frames=frames)
+    w.set_split(list(range(1, M)), [M])
+    return w.folder
+
+
+@pytest.fixture(scope="module")
+def standoff_folder(tmp_path_factory):
+    return write_folder(tmp_path_factory.mktemp("standoff") / "demos", "standoff", standoff(0))
+
+
+@pytest.fixture(scope="module")
+def ring_task(standoff_folder):
+    return train(standoff_folder, frames="known")
+
+
+@pytest.fixture(scope="module")
+def plain_task(tmp_path_factory):
+    folder = write_folder(tmp_path_factory.mktemp("slide") / "demos", "slide", slide(2))
+    return train(folder, frames="known")
+
+
+def _row(choice, model, k):
+    return next(r for r in choice["table"] if r["model"] == model and r["n_components"] == k)
+
+
+def test_rings_are_chosen_where_only_the_distance_to_the_target_is_repeatable(ring_task):
+    task_model, summary = ring_task
+    assert summary["model"] == "ring" and task_model.kind == "ring"
+    choice = summary["choices"]["model"]
+    assert choice["by"] == "leave-one-out" and choice["value"] == "ring"
+    k = summary["n_components"]
+    ring, plain = _row(choice, "ring", k), _row(choice, "tpgmm", k)
+    # A plain model does not know the side the target lies on: its held-out error is a sizeable
+    # part of the 0.1-0.4 m the path spans; a ring knows the distance, and the noise is 2 mm.
+    assert ring["loo_cost_m"] < 0.01 < 0.02 < plain["loo_cost_m"]
+    assert ring["loo_cost_m"] < plain["loo_cost_m"] - ring["loo_se_m"]
+
+
+def test_plain_is_chosen_where_the_targets_rotation_carries_the_path(plain_task):
+    task_model, summary = plain_task
+    assert summary["model"] == "tpgmm" and task_model.kind != "ring"
+    choice = summary["choices"]["model"]
+    k = summary["n_components"]
+    # Rings lose here, not merely tie: the slide's direction is lost with the rotation.
+    assert _row(choice, "ring", k)["loo_cost_m"] > _row(choice, "tpgmm", k)["loo_cost_m"]
+    assert summary["orientation_less"]["target"] is False  # the target keeps its rotation
+
+
+@pytest.mark.parametrize("fixture", ["ring_task", "plain_task"])
+def test_components_are_the_fewest_within_one_standard_error(fixture, request):
+    _, summary = request.getfixturevalue(fixture)
+    choice = summary["choices"]["n_components"]
+    rows = choice["table"]
+    assert [r["n_components"] for r in rows] == list(COMPONENT_GRID) and all(r["model"] == "tpgmm" for r in rows)
+    best = min(rows, key=lambda r: r["loo_cost_m"])
+    expected = min(r["n_components"] for r in rows if r["loo_cost_m"] <= best["loo_cost_m"] + best["loo_se_m"])
+    assert choice["value"] == summary["n_components"] == expected and choice["by"] == "leave-one-out"
+
+
+def test_an_explicit_option_is_obeyed_and_said(standoff_folder):
+    task_model, summary = train(standoff_folder, frames="known", model="tpgmm", n_components=5)
+    assert summary["model"] == "tpgmm" and summary["n_components"] == 5
+    assert task_model.model.n_components == 5
+    assert summary["choices"]["model"] == {"value": "tpgmm", "by": "option", "why": "--model tpgmm"}
+    assert summary["choices"]["n_components"]["by"] == "option"
+
+
+def test_the_summary_and_the_printout_say_what_and_why(ring_task, capsys):
+    from genlfd.cli.train import print_choices
+
+    _, summary = ring_task
+    print_choices(summary["choices"])
+    out = capsys.readouterr().out
+    k = summary["n_components"]
+    assert f"components K: {k} (leave-one-out" in out and "model: ring (leave-one-out" in out
+    ring = _row(summary["choices"]["model"], "ring", k)
+    assert f"ring, {k}" in out and f"{ring['loo_cost_m'] * 1000:.1f}" in out
+    assert ring_task[0].info["choices"] == summary["choices"]  # kept in the model file's metadata
+
+
+def test_one_standard_error_rule():
+    rows = [{"k": 4, "loo_cost_m": 0.030, "loo_se_m": 0.004}, {"k": 6, "loo_cost_m": 0.027, "loo_se_m": 0.002},
+            {"k": 8, "loo_cost_m": 0.020, "loo_se_m": 0.005}, {"k": 10, "loo_cost_m": None, "loo_se_m": None}]
+    # best 0.020 + 0.005 = 0.025: only K=8 is within; among the first two, 0.027 + 0.002 leaves K=4 out
+    assert one_standard_error(rows, lambda r: (r["k"],))["k"] == 8
+    assert one_standard_error(rows[:2], lambda r: (r["k"],))["k"] == 6
+    assert one_standard_error(rows[:2] + [{"k": 2, "loo_cost_m": 0.028, "loo_se_m": 0.01}], lambda r: (r["k"],))["k"] == 2
+    with pytest.raises(InvalidInput, match="no candidate"):
+        one_standard_error(rows[3:], lambda r: (r["k"],))
