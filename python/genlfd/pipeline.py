@@ -327,11 +327,17 @@ def _relevant_frames(paths, all_poses, specs, k, frame_model: str, n_components:
     return _FrameChoice(list(specs), list(all_poses), decided, info, score)
 
 
+def _kept_groups(cand, groups, min_group_size: int) -> list:
+    """The groups of >= ``min_group_size`` members whose leads are candidates, at most
+    :data:`MAX_LEADS`, strongest lead first."""
+    keep = [g for g in range(groups.n_groups) if groups.sizes[g] >= min_group_size]
+    return sorted(keep, key=lambda g: -cand.mean_responses[groups.leads[g]])[:MAX_LEADS]
+
+
 def _image_leads(cand, groups, min_group_size: int, hand_poses) -> Optional[tuple]:
     """The lead frames (specs, M x (P, 3) poses) of the groups of >= ``min_group_size`` members,
     at most :data:`MAX_LEADS` by response, plus the hand; None when no group is that large."""
-    keep = [g for g in range(groups.n_groups) if groups.sizes[g] >= min_group_size]
-    keep = sorted(keep, key=lambda g: -cand.mean_responses[groups.leads[g]])[:MAX_LEADS]
+    keep = _kept_groups(cand, groups, min_group_size)
     if not keep:
         return None
     lead_poses = groups.lead_poses(keep)  # (M, G, 3)

@@ -157,3 +157,51 @@ def test_one_standard_error_rule():
     assert one_standard_error(rows[:2] + [{"k": 2, "loo_cost_m": 0.028, "loo_se_m": 0.01}], lambda r: (r["k"],))["k"] == 2
     with pytest.raises(InvalidInput, match="no candidate"):
         one_standard_error(rows[3:], lambda r: (r["k"],))
+
+
+class _Groups:
+    """Just what the group-size choice reads of genlfd.frames_from_images.FrameGroups."""
+
+    def __init__(self, sizes):
+        self.sizes = np.array(sizes)
+        self.n_groups = len(sizes)
+        self.leads = np.arange(len(sizes))
+
+    def lead_poses(self, keep):
+        return np.zeros((5, len(keep), 3))
+
+
+class _Candidates:
+    def __init__(self, n):
+        self.mean_responses = np.linspace(1.0, 0.5, n)  # group 0 strongest
+        self.n_frames = n
+
+
+def _group_choice(sizes, costs, requested=None):
+    """The choice for groups of ``sizes`` when the relevant frames judged among a lead set score
+    ``costs[names of the leads]`` = (held-out error, standard error)."""
+    from genlfd.pipeline import _choose_group_size, _FrameChoice
+
+    def judge(specs, poses):
+        return _FrameChoice(specs, poses, True, {}, costs.get(tuple(s.name for s in specs)))
+
+    _, leads, choice = _choose_group_size(_Candidates(len(sizes)), _Groups(sizes), None, requested, judge, "f")
+    return [s.name for s in leads], choice
+
+
+def test_singletons_are_kept_only_when_they_beat_groups_by_more_than_one_standard_error():
+    leads, choice = _group_choice([3, 1], {("g0",): (0.030, 0.002), ("g0", "g1"): (0.010, 0.001)})
+    assert (leads, choice["value"], choice["by"]) == (["g0", "g1"], 1, "leave-one-out")
+    leads, choice = _group_choice([3, 1], {("g0",): (0.030, 0.002), ("g0", "g1"): (0.029, 0.003)})
+    assert (leads, choice["value"], choice["by"]) == (["g0"], 2, "leave-one-out")
+    assert [r["min_group_size"] for r in choice["table"]] == [2, 1]
+
+
+def test_group_size_without_a_choice_to_make_says_why():
+    leads, choice = _group_choice([1, 1], {})
+    assert (leads, choice["value"], choice["by"]) == (["g0", "g1"], 1, "default")
+    assert "no group has 2 or more members" in choice["why"]
+    leads, choice = _group_choice([3, 2], {})
+    assert (choice["value"], choice["by"]) == (2, "default") and "same either way" in choice["why"]
+    leads, choice = _group_choice([3, 1], {("g0",): (0.030, 0.002), ("g0", "g1"): (0.010, 0.001)}, requested=2)
+    assert (leads, choice["value"], choice["by"]) == (["g0"], 2, "option")
