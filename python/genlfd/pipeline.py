@@ -252,6 +252,8 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
     model_paths = [_with_yaw(p, y, yaw_order) for p, y in zip(paths, yaw)] if yaw_order else paths
     demos = _demonstrations(model_paths, poses, specs, yaw_order)
     fitted = _fit(model, demos, n_components, seed, yaw_order)
+    if model == "ring":  # which frames the ring model itself found orientation-less (GENLFD.md 5)
+        summary["olf_flags"] = {s.name: bool(f) for s, f in zip(specs, fitted.olf_flags_)}
     xyz = np.concatenate([p[:, 1:4] for p in paths])
     task_model = TaskModel(fitted, specs, frames, image, name=ds.name, yaw_order=yaw_order,
                            workspace=(xyz.min(axis=0), xyz.max(axis=0)))
@@ -379,6 +381,8 @@ def _choose_group_size(cand, groups, hand_poses, requested: Optional[int], judge
         rows.append({"min_group_size": size, "leads": len(specs), "relevant": [s.name for s in result.specs],
                      "loo_cost_m": cost, "loo_se_m": se})
         judged.append((size, specs, result))
+        if result.score is None:  # not judged held out (n_relevant "auto" or all leads, < 3 demos): nothing to compare
+            break
     if not judged:
         raise InvalidInput(rows[-1]["error"])
     by, why = "option", f"--min-group-size {requested}"
@@ -387,6 +391,8 @@ def _choose_group_size(cand, groups, hand_poses, requested: Optional[int], judge
             by = "default"
             why = (f"every group has at least {options[0][0]} members" if options[0][0] == sizes[0] else
                    f"no group has {sizes[0]} or more members") + ", so the leads are the same either way"
+        elif judged[0][2].score is None:
+            by, why = "default", "the relevant frames were not judged on held-out demonstrations"
         elif len(judged) == 1:
             by, why = "default", f"only groups of >= {judged[0][0]} give enough leads ({rows[0].get('error', '')})"
         elif all(j[2].score is not None for j in judged):

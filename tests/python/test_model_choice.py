@@ -205,3 +205,18 @@ def test_group_size_without_a_choice_to_make_says_why():
     assert (choice["value"], choice["by"]) == (2, "default") and "same either way" in choice["why"]
     leads, choice = _group_choice([3, 1], {("g0",): (0.030, 0.002), ("g0", "g1"): (0.010, 0.001)}, requested=2)
     assert (leads, choice["value"], choice["by"]) == (["g0"], 2, "option")
+
+
+def test_an_unjudged_lead_set_ends_the_group_size_choice():
+    """Without a held-out judgement of groups of >= 2 (``--n-relevant auto``, all leads asked for)
+    there is nothing to compare singletons with: they are not judged at all."""
+    judged = []
+    from genlfd.pipeline import _choose_group_size, _FrameChoice
+
+    def judge(specs, poses):
+        judged.append(len(specs))
+        return _FrameChoice(specs, poses, False, {}, None)
+
+    _, leads, choice = _choose_group_size(_Candidates(2), _Groups([3, 1]), None, None, judge, "f")
+    assert judged == [1] and [s.name for s in leads] == ["g0"]
+    assert (choice["value"], choice["by"]) == (2, "default") and "not judged" in choice["why"]

@@ -96,7 +96,7 @@ def print_summary(s: dict) -> None:
         print("orientations, judged on held-out demonstrations: " + "; ".join(
             f"{', '.join(r['orientation_less']) or 'none'} orientation-less {r['loo_cost_m'] * 1000:.1f} mm"
             for r in sorted(s["orientation_choice"], key=lambda r: r["loo_cost_m"])))
-    if "orientation_less" in s:
+    if "orientation_less" in s and s["model"] != "ring":  # a ring model's own verdicts are its olf_flags
         print("chosen: " + ", ".join(
             f"{n} " + (f"orientation-less, anchored at ({s['anchors_m'][n][0] * 1000:.1f}, "
                        f"{s['anchors_m'][n][1] * 1000:.1f}) mm in its lead frame" if olf else "oriented")
