@@ -30,13 +30,28 @@ GROUP_SIZES = (2, 1)  # smallest group of a lead, simplest (fewest, sturdiest le
 
 def one_standard_error(rows: Sequence[dict], simplicity: Callable[[dict], tuple]) -> dict:
     """The simplest row (lowest ``simplicity(row)``) whose ``loo_cost_m`` is within one standard
-    error (``loo_se_m``) of the lowest cost; rows without a cost (None, NaN) never win."""
+    error of the lowest cost; rows without a cost (None, NaN) never win.
+
+    Rows judged on the same folds (``folds_m``, the per-demonstration costs) are compared paired:
+    within when the mean of its fold-by-fold excess over the best is at most that excess's
+    standard error. The folds differ far more from each other than the candidates do on one fold
+    (a demonstration with an obstacle in its way is hard for every K), so the unpaired standard
+    error of the best hid consistent losses: on the workcell's obstacle task it let K = 4 in
+    (5.2 +- 1.6 cm against 4.6 cm at K = 12), and success over 20 scenes fell from 1.00 to 0.70.
+    Rows without folds use the best's ``loo_se_m``."""
     scored = [r for r in rows if r.get("loo_cost_m") is not None and np.isfinite(r["loo_cost_m"])]
     if not scored:
         raise InvalidInput("no candidate could be judged on held-out demonstrations (every fit failed)")
     best = min(scored, key=lambda r: r["loo_cost_m"])
-    within = [r for r in scored if r["loo_cost_m"] <= best["loo_cost_m"] + best["loo_se_m"]]
-    return min(within, key=lambda r: (simplicity(r), r["loo_cost_m"]))
+
+    def within(r: dict) -> bool:
+        a, b = r.get("folds_m"), best.get("folds_m")
+        if a is None or b is None or len(a) != len(b) or len(a) < 2:
+            return r["loo_cost_m"] <= best["loo_cost_m"] + best["loo_se_m"]
+        excess = np.asarray(a, float) - np.asarray(b, float)
+        return excess.mean() <= excess.std(ddof=1) / np.sqrt(len(excess))
+
+    return min((r for r in scored if within(r)), key=lambda r: (simplicity(r), r["loo_cost_m"]))
 
 
 def ring_specs(specs: Sequence) -> list:
@@ -68,7 +83,7 @@ def _row(kind: str, k: int, folds: Optional[np.ndarray], error: Optional[str] = 
     if folds is None:
         return {"model": kind, "n_components": int(k), "loo_cost_m": None, "loo_se_m": None, "error": error}
     return {"model": kind, "n_components": int(k), "loo_cost_m": float(folds.mean()),
-            "loo_se_m": float(folds.std(ddof=1) / np.sqrt(len(folds)))}
+            "loo_se_m": float(folds.std(ddof=1) / np.sqrt(len(folds))), "folds_m": [float(f) for f in folds]}
 
 
 def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, seed: int = 0,

@@ -123,7 +123,9 @@ def test_components_are_the_fewest_within_one_standard_error(fixture, request):
     rows = choice["table"]
     assert [r["n_components"] for r in rows] == list(COMPONENT_GRID) and all(r["model"] == "tpgmm" for r in rows)
     best = min(rows, key=lambda r: r["loo_cost_m"])
-    expected = min(r["n_components"] for r in rows if r["loo_cost_m"] <= best["loo_cost_m"] + best["loo_se_m"])
+    # paired over the same folds: within when the mean excess over the best is at most its standard error
+    excess = {r["n_components"]: np.subtract(r["folds_m"], best["folds_m"]) for r in rows}
+    expected = min(k for k, e in excess.items() if e.mean() <= e.std(ddof=1) / np.sqrt(len(e)))
     assert choice["value"] == summary["n_components"] == expected and choice["by"] == "leave-one-out"
 
 
@@ -157,6 +159,13 @@ def test_one_standard_error_rule():
     assert one_standard_error(rows[:2] + [{"k": 2, "loo_cost_m": 0.028, "loo_se_m": 0.01}], lambda r: (r["k"],))["k"] == 2
     with pytest.raises(InvalidInput, match="no candidate"):
         one_standard_error(rows[3:], lambda r: (r["k"],))
+    # Paired: K=4 loses to K=8 on every fold by 2-4 mm, though the folds spread far more than that.
+    paired = [{"k": 4, "loo_cost_m": 0.043, "loo_se_m": 0.016, "folds_m": [0.012, 0.033, 0.084, 0.022, 0.064]},
+              {"k": 8, "loo_cost_m": 0.040, "loo_se_m": 0.016, "folds_m": [0.010, 0.030, 0.080, 0.019, 0.061]}]
+    assert one_standard_error(paired, lambda r: (r["k"],))["k"] == 8
+    # ... and where it wins on some folds and loses on others, the simpler one is kept.
+    mixed = [dict(paired[0], loo_cost_m=0.0404, folds_m=[0.006, 0.033, 0.078, 0.023, 0.062]), paired[1]]
+    assert one_standard_error(mixed, lambda r: (r["k"],))["k"] == 4
 
 
 class _Groups:
