@@ -6,8 +6,8 @@ on all training demonstrations but one, reproduce the one left out from its own 
 average the x-y distance over the held-out demonstrations. Five demonstrations can be fitted by
 almost any model; a held-out one tells a model that generalises from one that memorises. Among
 the candidates, the *simplest* whose held-out error lies within one standard error of the best
-wins (the one-standard-error rule): a plain TP-GMM before a ring model, fewer components before
-more, larger groups before smaller. A more complex choice must earn its place by more than the
+wins (the one-standard-error rule): a plain TP-GMM before a ring model, larger groups before
+smaller. K alone takes the least held-out error (:func:`least_error`). A more complex choice must earn its place by more than the
 noise of five folds.
 
 The fits are the core's (``genlfd.TPGMM`` through :func:`genlfd.fitting.fit_pipeline_tpgmm`,
@@ -54,6 +54,18 @@ def one_standard_error(rows: Sequence[dict], simplicity: Callable[[dict], tuple]
     return min((r for r in scored if within(r)), key=lambda r: (simplicity(r), r["loo_cost_m"]))
 
 
+def least_error(rows: Sequence[dict]) -> dict:
+    """The row of least ``loo_cost_m`` (the first of equals). K is chosen so: the held-out error is
+    a mean x-y distance over the whole path and does not see where the path must be precise, such
+    as the grasp. Fewer components within one standard error of the best lost grasps: in the
+    workcell, K = 6 on the obstacle task let 4 of 20 cubes slip past the fingers, against none at
+    K = 10-12 (evaluate --task all --trials 20 --seed 1)."""
+    scored = [r for r in rows if r.get("loo_cost_m") is not None and np.isfinite(r["loo_cost_m"])]
+    if not scored:
+        raise InvalidInput("no candidate could be judged on held-out demonstrations (every fit failed)")
+    return min(scored, key=lambda r: r["loo_cost_m"])
+
+
 def ring_specs(specs: Sequence) -> list:
     """``specs`` as a ring model sees its frames: every frame at its lead, with its rotation; the
     ring model decides by itself which are orientation-less (GENLFD.md 5-7)."""
@@ -90,8 +102,8 @@ def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, see
                  kinds: Sequence[str] = KINDS, components: Sequence[int] = COMPONENT_GRID) -> tuple:
     """K, then plain or ring TP-GMM, chosen leave-one-out on the relevant frames.
 
-    K is judged on the plain TP-GMM over ``components`` (the fewest within one standard error of
-    the best); a ring model's reproduction is that TP-GMM with rings on top, and its fit costs
+    K is judged on the plain TP-GMM over ``components`` (the least held-out error, not the
+    one-standard-error rule: see :func:`least_error`); a ring model's reproduction is that TP-GMM with rings on top, and its fit costs
     about ten plain ones (a smoothed classifying fit and a radius GMM per frame besides), so the
     ring model is judged once, at that K. Then the ring model must beat the plain one by more
     than one standard error to be chosen.
@@ -140,7 +152,7 @@ def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, see
     table: list = []
     if len(components) > 1:
         table = [judged("tpgmm", k) for k in components]
-        k_best = one_standard_error(table, lambda r: (r["n_components"],))["n_components"]
+        k_best = least_error(table)["n_components"]
     else:
         k_best = components[0]
     if len(kinds) == 1:
@@ -161,5 +173,6 @@ def choose_group_size(rows: Sequence[dict]) -> dict:
     return one_standard_error(rows, lambda r: -r["min_group_size"])
 
 
-__all__ = ["COMPONENT_GRID", "GROUP_SIZES", "KINDS", "choose_group_size", "choose_model", "one_standard_error",
+__all__ = ["COMPONENT_GRID", "GROUP_SIZES", "KINDS", "choose_group_size", "choose_model", "least_error",
+           "one_standard_error",
            "ring_leave_one_out_costs", "ring_specs"]

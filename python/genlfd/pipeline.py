@@ -496,8 +496,9 @@ def _choose_model(paths: np.ndarray, poses: np.ndarray, specs, model: Optional[s
         return kind, k, ring_specs(specs) if kind == "ring" else specs, out
     kind, k, table = choose_model(paths, poses, specs, seed, kinds, grid)
     if "n_components" not in out:
-        out["n_components"] = {"value": int(k), "by": "leave-one-out", "why": "the fewest components whose held-out "
-                               "error (plain TP-GMM) is within one standard error of the best", "table":
+        out["n_components"] = {"value": int(k), "by": "leave-one-out", "why": "the least held-out error (plain "
+                               "TP-GMM; a mean over the path, which does not see the grasp, so no simpler K "
+                               "is preferred)", "table":
                                [r for r in table if r["model"] == "tpgmm"]}
     if "model" not in out:
         out["model"] = {"value": kind, "by": "leave-one-out", "why": f"at K={k}, the ring model is chosen only when "

@@ -117,15 +117,13 @@ def test_plain_is_chosen_where_the_targets_rotation_carries_the_path(plain_task)
 
 
 @pytest.mark.parametrize("fixture", ["ring_task", "plain_task"])
-def test_components_are_the_fewest_within_one_standard_error(fixture, request):
+def test_components_are_those_of_least_held_out_error(fixture, request):
     _, summary = request.getfixturevalue(fixture)
     choice = summary["choices"]["n_components"]
     rows = choice["table"]
     assert [r["n_components"] for r in rows] == list(COMPONENT_GRID) and all(r["model"] == "tpgmm" for r in rows)
-    best = min(rows, key=lambda r: r["loo_cost_m"])
-    # paired over the same folds: within when the mean excess over the best is at most its standard error
-    excess = {r["n_components"]: np.subtract(r["folds_m"], best["folds_m"]) for r in rows}
-    expected = min(k for k, e in excess.items() if e.mean() <= e.std(ddof=1) / np.sqrt(len(e)))
+    # recomputed from the folds: the K whose mean held-out error is least
+    expected = min(rows, key=lambda r: np.mean(r["folds_m"]))["n_components"]
     assert choice["value"] == summary["n_components"] == expected and choice["by"] == "leave-one-out"
 
 

@@ -30,7 +30,7 @@ def register(subparsers) -> None:
                    "they beat the plain model by more than one standard error)")
     p.add_argument("--components", type=positive, default=None,
                    help="Gaussian components K (default: chosen on held-out demonstrations among 4, 6, 8, 10, 12: "
-                   "the fewest within one standard error of the best)")
+                   "the one of least held-out error)")
     p.add_argument("--n-relevant", default=None,
                    help="relevant frames among the leads: an integer, or 'auto' (the in-sample search decides); "
                    "default: one or two, chosen on held-out demonstrations")
