@@ -22,8 +22,8 @@ FRAMES = ["--frame", "object0=0.0,0.0,0.2", "--frame", "object1=0.05,0.05,0.0"]
 
 # (id, argv after `train FOLDER -o MODEL`, message fragment)
 TRAIN_CASES = [
-    case("P01", ["--components", "0"], "components must be a positive integer, got 0"),
-    case("P02", ["--components", "-3"], "components must be a positive integer, got -3"),
+    case("P01", ["--components", "0"], "--components: must be a positive integer, got 0"),
+    case("P02", ["--components", "-3"], "--components: must be a positive integer, got -3"),
     case("P03", ["--components", "500", "--frames", "known"], "more than the data support"),
     case("P04", ["--n-relevant", "10"], "more than the"),
     case("P04b", ["--frames", "known", "--n-relevant", "5"], "more than the 2 candidate frames"),
@@ -63,7 +63,7 @@ EVALUATE_CASES = [
     case("P11", ["--trials", "-5"], "--trials must be at least 1, got -5"),
     case("P11b", ["--demos", "0", "--trials", "1"], "at least 2"),
     case("P11c", ["--demos", "1", "--trials", "1"], "at least 2"),
-    case("P11d", ["--components", "0", "--trials", "1"], "--components must be a positive integer, got 0"),
+    case("P11d", ["--components", "0", "--trials", "1"], "--components: must be a positive integer, got 0"),
     case("P11e", ["--task", "nosuch"], "unknown task 'nosuch'"),
     case("P11f", ["--seed", "-1", "--trials", "1"], "seed"),
 ]
