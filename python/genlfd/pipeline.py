@@ -207,8 +207,8 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
     _refuse_identical(paths, tr, folder)
     for index, p in zip(tr.indices, paths):  # the held-out judgements measure paths of 3 samples or more
         if len(p) < 3:
-            raise InvalidInput(f"{folder}: demonstration {index} has {len(p)} samples; a demonstrated path needs at "
-                               "least 3 (record it again)")
+            raise InvalidInput(f"{folder}: demonstration {index} has {len(p)} sample{'' if len(p) == 1 else 's'}; "
+                               "a demonstrated path needs at least 3 (record it again)")
     summary: dict = {"folder": str(folder), "task": ds.name, "frames": frames, "model": model,
                      "n_components": n_components, "training": list(tr.indices), "seed": int(seed),
                      "dropped_inconsistent": dropped,

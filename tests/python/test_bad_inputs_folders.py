@@ -141,7 +141,8 @@ TRAIN_CASES = [
          "path file missing"),
     case("D28", files(lambda f: (f / "demo_2.csv").write_bytes((f / "demo_2.csv").read_bytes() + b"0.5\xe9\n")),
          "ModelFormatError", "cannot be read"),
-    case("D14", all_csv(lambda rows: rows.__delitem__(slice(2, None))), "InvalidInput", r"T >= 2"),
+    case("D14", all_csv(lambda rows: rows.__delitem__(slice(2, None))), "InvalidInput",
+         "has 1 sample; a demonstrated path needs at least 3"),
     case("D14b", all_csv(lambda rows: rows.__delitem__(slice(3, None))), "InvalidInput",
          "has 2 samples; a demonstrated path needs at least 3"),
     case("D26", csv(2, cell(10, 1, "1e308")), "NumericalError|InvalidInput", ""),
@@ -166,7 +167,7 @@ def test_train_refuses_a_damaged_folder_naming_what_is_wrong(scenes, tmp_path, c
     case("D15i", index(identical), "all the same path"),
     case("D16i", index(lambda d: (d.__setitem__("training", [1]), d.__setitem__("validation", [2]))),
          "needs at least 2 training demonstrations"),
-    case("D14i", all_csv(lambda rows: rows.__delitem__(slice(2, None))), r"T >= 2"),
+    case("D14i", all_csv(lambda rows: rows.__delitem__(slice(2, None))), "has 1 sample; a demonstrated path needs"),
 ])
 def test_train_with_image_frames_refuses_the_same(scenes, tmp_path, capsys, edits, fragment):
     bad = edited_folder(scenes, tmp_path / "bad", **edits)
