@@ -46,6 +46,13 @@ void bind_keep_out(py::module_& m) {
       }, py::arg("xyz"), py::arg("centre"), py::arg("radius"), py::arg("top") = INFINITY,
       py::arg("side") = Eigen::Vector2d::Zero(),
       "A copy of xyz (T, 3) pushed out of the keep-out, and the number of samples moved.");
+  s.def("straighten_detour", [](const Eigen::MatrixXd& xyz, const Eigen::Vector2d& centre, double radius,
+                                double top) {
+        Eigen::MatrixXd out = xyz;
+        const int moved = genlfd::straighten_detour(out, centre, radius, top);
+        return py::make_tuple(out, moved);
+      }, py::arg("xyz"), py::arg("centre"), py::arg("radius"), py::arg("top") = INFINITY,
+      "A copy of xyz (T, 3) with its detour round centre straightened, and the number of samples moved.");
   s.def("judge_keep_out", &judge_keep_out, py::arg("demos"), py::arg("held_out"), py::arg("centres"),
         py::arg("top") = INFINITY);
 }

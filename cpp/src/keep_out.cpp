@@ -98,6 +98,35 @@ int keep_out(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& centre, dou
   return moved;
 }
 
+int straighten_detour(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& centre, double radius, double top) {
+  if (!std::isfinite(radius) || radius < 0)
+    throw InvalidInput("straighten_detour: the radius must be finite and >= 0, got " + std::to_string(radius));
+  check_path(xyz, "straighten_detour");
+  const Eigen::Index T = xyz.rows();
+  const double reach = 2 * radius;
+  auto distance = [&](Eigen::Index i) { return (xyz.row(i).head<2>().transpose() - centre).norm(); };
+  Eigen::Index closest = -1;
+  for (Eigen::Index i = 0; i < T; ++i)
+    if (xyz(i, 2) < top && (closest < 0 || distance(i) < distance(closest))) closest = i;
+  if (closest < 0 || distance(closest) >= reach) return 0;
+  Eigen::Index first = closest, last = closest;
+  while (first > 0 && distance(first - 1) < reach) --first;
+  while (last + 1 < T && distance(last + 1) < reach) ++last;
+  const Eigen::Vector2d a = xyz.row(first).head<2>().transpose(), b = xyz.row(last).head<2>().transpose();
+  // Does the segment a-b come within the radius?
+  const Eigen::Vector2d d = b - a;
+  const double s = d.squaredNorm() > 0 ? std::clamp((centre - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+  if (last - first < 2 || (a + s * d - centre).norm() >= radius) return 0;
+  std::vector<double> along{0.0};
+  for (Eigen::Index i = first + 1; i <= last; ++i)
+    along.push_back(along.back() + (xyz.row(i).head<2>() - xyz.row(i - 1).head<2>()).norm());
+  for (Eigen::Index i = first + 1; i < last; ++i) {
+    const double f = along[static_cast<size_t>(i - first)] / along.back();
+    xyz.row(i).head<2>() = ((1 - f) * a + f * b).transpose();
+  }
+  return static_cast<int>(last - first - 1);
+}
+
 KeepOutEvidence judge_keep_out(const std::vector<Eigen::MatrixXd>& demos, const std::vector<Eigen::MatrixXd>& held_out,
                                const std::vector<Eigen::Vector2d>& centres, double top) {
   const size_t M = demos.size();

@@ -281,12 +281,17 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
                            float(np.median(heights[:, groups.members[g]].max(axis=1))) if heights is not None
                            else float("inf"))
                           for g in _kept_groups(cand, groups, choices["min_group_size"]["value"]) if g not in used]
-        # The model keeps the demonstrations' detours: fitted without the samples near an obstacle
-        # in the way (1.5 radii), it learnt the straight path from the two beside-demonstrations
-        # left there, and wandered (30 workcell scenes: success 0.93 against 0.97, path length
-        # 1.40 against 1.34 times the teacher's obstacle-free path).
-        obstacles, summary["obstacle_choice"] = _find_obstacles(model, paths, poses, specs, n_components, seed,
-                                                                candidates)
+        obstacles, summary["obstacle_choice"], detours = _find_obstacles(model, paths, poses, specs, n_components,
+                                                                         seed, candidates)
+        if detours:
+            # The keep-outs explain the detours, so the model learns the paths without them and
+            # the keep-outs alone bend its path, only where an obstacle stands in the way
+            # (genlfd::straighten_detour). Fitted without the samples near an obstacle instead,
+            # it learnt the straight path from the two beside-demonstrations left there, and
+            # wandered (30 workcell scenes: success 0.93 against 0.97).
+            straight, summary["straightened"] = _without_detours(paths, detours)
+            model_paths = [_with_yaw(p, y, yaw_order) for p, y in zip(straight, yaw)] if yaw_order else straight
+            fitted = _fit(model, _demonstrations(model_paths, poses, specs, yaw_order), n_components, seed, yaw_order)
     summary["obstacles"] = [o.to_dict() for o in obstacles]
     xyz = np.concatenate([p[:, 1:4] for p in paths])
     task_model = TaskModel(fitted, specs, frames, image, name=ds.name, yaw_order=yaw_order,
@@ -308,9 +313,10 @@ def _find_obstacles(kind: str, paths, poses, specs, n_components: int, seed: int
     brings those held-out paths closer to the demonstrations becomes an :class:`Obstacle`.
 
     ``candidates``: (FrameSpec, centre in the lead frame, lead poses (M, 3), top) each. Returns
-    (obstacles, a table of every candidate's evidence for the summary)."""
+    (obstacles, a table of every candidate's evidence for the summary, the detours to look for:
+    (demonstration index, a kept obstacle's world centre there, its radius, its top))."""
     if not candidates:
-        return [], []
+        return [], [], []
     K = _genlfd.keep_out
     # The held-out reproductions need positions only: frames given by pose (no localiser), and no
     # yaw, whose rotated axes couple into x-y through the covariances (held out, 0.09-0.12 m off
@@ -322,17 +328,34 @@ def _find_obstacles(kind: str, paths, poses, specs, n_components: int, seed: int
         fitted = _fit(kind, _demonstrations([paths[i] for i in rest], poses[rest], specs), n_components, seed)
         held.append(regress(TaskModel(fitted, given, "known"), poses[m])[:, 1:4])
     demos = [np.ascontiguousarray(p[:, 1:4]) for p in paths]
-    found, table = [], []
+    found, table, detours = [], [], []
     for spec, centre, leads, top in candidates:
         origin = K.KeepOut([float(v) for v in centre], 0.0)
-        e = K.judge_keep_out(demos, held, [origin.world_centre(lead) for lead in leads], top)
+        centres = [origin.world_centre(lead) for lead in leads]
+        e = K.judge_keep_out(demos, held, centres, top)
         table.append({"frame": spec.name, "kept": bool(e.kept), "clearance_m": float(e.clearance),
                       "top_m": float(top) if np.isfinite(top) else None, "in_the_way": list(e.in_the_way),
                       "held_out_d_total": float(e.mean_without), "with_keep_out": float(e.mean_with)})
         if e.kept:
             found.append(Obstacle(spec, tuple(float(v) for v in centre), float(e.clearance), float(top),
                                   tuple(float(v) for v in e.side)))
-    return found, table
+            detours += [(m, centres[m], float(e.clearance), float(top)) for m in range(len(paths))]
+    return found, table, detours
+
+
+def _without_detours(paths, detours) -> list:
+    """Copies of ``paths`` whose detours round the kept obstacles are straightened
+    (``genlfd::straighten_detour``; ``detours`` as :func:`_find_obstacles` returns them), and the
+    indices of the paths that had one."""
+    out = [np.array(p, float) for p in paths]
+    moved = set()
+    for m, centre, radius, top in detours:
+        out[m][:, 1:4], n = _genlfd.keep_out.straighten_detour(np.ascontiguousarray(out[m][:, 1:4]), centre, radius,
+                                                               top)
+        if n:
+            moved.add(m)
+    return out, sorted(moved)
+    return out
 
 
 def _refuse_identical(paths, tr, folder) -> None:

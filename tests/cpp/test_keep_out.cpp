@@ -1,6 +1,7 @@
 // genlfd keep-outs (keep_out.hpp): the push onto the circle against hand-derived arcs, what is
-// left alone (path ends, stretches from above, paths over the object), and the leave-one-out
-// judgement on hand-built demonstrations with an obstacle in the way of some and a distractor.
+// left alone (path ends, stretches from above, paths over the object), the leave-one-out
+// judgement on hand-built demonstrations with an obstacle in the way of some and a distractor, and
+// the straightening of a detour against its hand-built chord.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -130,4 +131,69 @@ TEST_CASE("judge_keep_out keeps an object the demonstrations went round, drops o
   // A low object (top 0.05) under a path at 0.1: nothing beside it to learn.
   CHECK_FALSE(judge_keep_out(demos, held, obstacle, -0.2).kept);
   CHECK_THROWS_AS(judge_keep_out({demos[0], demos[1]}, {held[0], held[1]}, {obstacle[0], obstacle[1]}), InvalidInput);
+}
+
+TEST_CASE("straighten_detour puts a detour round the centre back on its chord, by path length") {
+  // A trapezoid round the origin, by hand: (-0.4, 0) -> (-0.1, -0.15) -> (0.1, -0.15) -> (0.4, 0),
+  // 10 samples a leg, then a vertical descent at (0.4, 0). Radius 0.15, so the detour is what lies
+  // within 0.3 of the origin: from (-0.4, 0)'s leg, where it crosses 0.3, to the matching point of
+  // the last leg; the chord between them runs along y ~ -0.1 (inside the radius: straightened).
+  Eigen::MatrixXd p(41, 3);
+  const Eigen::Vector2d corners[] = {{-0.4, 0.0}, {-0.1, -0.15}, {0.1, -0.15}, {0.4, 0.0}};
+  for (int leg = 0; leg < 3; ++leg)
+    for (int i = 0; i < 10; ++i) {
+      const double f = i / 10.0;
+      p.row(leg * 10 + i) << ((1 - f) * corners[leg] + f * corners[leg + 1]).transpose(), 0.1;
+    }
+  for (int i = 30; i < 41; ++i) p.row(i) << 0.4, 0.0, 0.1 - 0.005 * (i - 30);  // the descent
+  const Eigen::MatrixXd before = p;
+  const int moved = straighten_detour(p, Eigen::Vector2d::Zero(), 0.15);
+  CHECK(moved > 0);
+  // Every sample within the reach lies on the segment between the stretch's end samples, in
+  // order, at the fraction of the stretch's x-y length it had; z is kept.
+  int first = -1, last = -1;
+  for (int i = 0; i < 41; ++i)
+    if (before.row(i).head<2>().norm() < 0.3) {
+      if (first < 0) first = i;
+      last = i;
+    }
+  REQUIRE(first > 0);
+  REQUIRE(last < 30);
+  CHECK(moved == last - first - 1);
+  const Eigen::Vector2d a = before.row(first).head<2>().transpose(), b = before.row(last).head<2>().transpose();
+  std::vector<double> along{0.0};
+  for (int i = first + 1; i <= last; ++i)
+    along.push_back(along.back() + (before.row(i) - before.row(i - 1)).head<2>().norm());
+  for (int i = first; i <= last; ++i) {
+    const double f = along[static_cast<size_t>(i - first)] / along.back();
+    CHECK((p.row(i).head<2>().transpose() - ((1 - f) * a + f * b)).norm() < 1e-12);
+  }
+  CHECK(p.col(2).isApprox(before.col(2)));
+  CHECK(p.topRows(first + 1).isApprox(before.topRows(first + 1)));
+  CHECK(p.bottomRows(41 - last).isApprox(before.bottomRows(41 - last)));
+}
+
+TEST_CASE("straighten_detour keeps a lift in place and leaves detours that are not the keep-out's") {
+  // A path that lifts at (-0.2, 0) (x-y still), then runs round the origin at 0.12 and on: the
+  // lift's samples keep their x-y, because they add no x-y length to the stretch.
+  Eigen::MatrixXd p(30, 3);
+  for (int i = 0; i < 10; ++i) p.row(i) << -0.2, 0.0, 0.01 * i;
+  for (int i = 10; i < 30; ++i) {
+    const double a = M_PI - M_PI * (i - 9) / 20.0;
+    p.row(i) << 0.2 * std::cos(a), -0.12 * std::sin(a), 0.1;
+  }
+  const Eigen::MatrixXd before = p;
+  CHECK(straighten_detour(p, Eigen::Vector2d::Zero(), 0.13) > 0);
+  for (int i = 0; i < 10; ++i) CHECK(p.row(i).isApprox(before.row(i)));
+  // Beside the object (the chord stays outside the radius), above it, or all out of reach: untouched.
+  Eigen::MatrixXd beside = line(0.2);
+  CHECK(straighten_detour(beside, Eigen::Vector2d::Zero(), 0.15) == 0);
+  Eigen::MatrixXd over = before;
+  CHECK(straighten_detour(over, Eigen::Vector2d::Zero(), 0.13, 0.0) == 0);
+  CHECK(over.isApprox(before));
+  Eigen::MatrixXd away = line(1.0);
+  CHECK(straighten_detour(away, Eigen::Vector2d::Zero(), 0.15) == 0);
+  CHECK_THROWS_AS(straighten_detour(away, Eigen::Vector2d::Zero(), -0.1), InvalidInput);
+  Eigen::MatrixXd empty(0, 3);
+  CHECK_THROWS_AS(straighten_detour(empty, Eigen::Vector2d::Zero(), 0.1), InvalidInput);
 }

@@ -194,6 +194,15 @@ def test_training_finds_the_obstacle_and_the_teachers_clearance_from_known_frame
     (obstacle,) = task_model.obstacles
     assert abs(obstacle.radius - SAFE_DISTANCE) < 0.005
     assert obstacle.side[0] < -0.9  # the base lies at -x of every obstacle the task places
+    # The model learnt the paths without the detours: exactly the demonstrations whose scene had
+    # the obstacle in the way were straightened.
+    from genlfd.demos import load_demonstrations
+    from genlfd.sim.workcell import ObjectPose
+
+    known = load_demonstrations(folder).training_set().known_frames
+    scenes = [{n: ObjectPose(known[n][m][0], known[n][m][1], known[n][m][3]) for n in known} for m in range(5)]
+    assert summary["straightened"] == [m for m, p in enumerate(scenes) if task.in_the_way(p)]
+    assert summary["straightened"]  # seed 1 has some: the check above is not empty
     # In a scene with the obstacle on the straight line, the path keeps the distance.
     poses = next(p for p in task.scene_poses(seed=5, n=20) if task.in_the_way(p))
     leads = [(poses[n].x, poses[n].y, poses[n].yaw) for n in task_model.frame_names]

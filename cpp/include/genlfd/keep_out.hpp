@@ -60,6 +60,25 @@ double closest_approach(const Eigen::Ref<const Eigen::MatrixXd>& xyz, const Eige
 int keep_out(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& centre, double radius, double top = INFINITY,
              const Eigen::Vector2d& side = Eigen::Vector2d::Zero());
 
+/// Replaces the detour a demonstration made round a keep-out by the straight line it went round
+/// instead of, so the model fitted to it learns the path without the obstacle and the keep-out
+/// alone bends it where the obstacle stands: fitted to the detours themselves, the model makes an
+/// average detour in every scene, also where the obstacle is beside the path (measured on the
+/// workcell's obstacle task: 1.19 times the obstacle-free teacher's path length where none is in
+/// the way, against 1.06 for a model taught without obstacles).
+///
+/// The detour is the stretch about the path's closest approach to @p centre (among its samples
+/// below @p top) that stays within twice @p radius of it. Its samples are moved onto the straight
+/// x-y segment between its two end samples, each as far along it as it was along the stretch (by
+/// x-y path length), so a part of the stretch that does not move in x-y (a lift, a descent, a
+/// pause) stays where it was; z and the ends are kept. The path is left as it is where that
+/// segment stays outside @p radius: the keep-out would not bend it back, so the detour is not the
+/// keep-out's (a path that went round something else, or only passed by).
+/// @returns the number of samples moved
+/// @throws InvalidInput for an empty or non-finite path, or a negative or non-finite radius
+int straighten_detour(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& centre, double radius,
+                      double top = INFINITY);
+
 /// The leave-one-out case for one candidate object.
 struct KeepOutEvidence {
   double radius = 0.0;  ///< the closest any demonstration came to the object's centre

@@ -108,6 +108,10 @@ def print_summary(s: dict) -> None:
                       f"{o['held_out_d_total'] * 1000:.1f} -> {o['with_keep_out'] * 1000:.1f} mm; in the way of "
                       f"{sum(o['in_the_way'])} of {len(o['in_the_way'])} demonstrations)" for o in kept)
             or "none: no path kept its distance from another object"))
+    if s.get("straightened"):
+        numbers = [s["training"][m] for m in s["straightened"]] if "training" in s else s["straightened"]
+        print(f"learnt without the detours of demonstrations {', '.join(map(str, numbers))}: the keep-outs bend "
+              "the path only where an obstacle stands in the way")
     if s.get("yaw_order"):
         print(f"gripper yaw learnt, the same every {360 // s['yaw_order']} degrees (yaw order {s['yaw_order']})")
     if "olf_flags" in s:

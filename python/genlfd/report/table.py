@@ -8,7 +8,8 @@ from typing import Any, Iterable, Sequence
 
 #: Path metrics that are ratios (dimensionless); every other path metric is a distance in metres.
 #: Tables and pages show distances in millimetres; JSON keeps metres.
-RATIO_METRICS = ("efficiency", "length_ratio", "spine_coverage")
+RATIO_METRICS = ("efficiency", "length_ratio", "length_ratio_beside", "length_ratio_in_way", "extra_turns_beside",
+                 "spine_coverage")
 
 
 def format_table(columns: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:

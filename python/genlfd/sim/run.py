@@ -364,8 +364,8 @@ def print_demo_summary(summary: dict) -> None:
 
 
 def metrics_table(metrics: dict) -> str:
-    """Path metrics as a table: distances in millimetres, efficiency as a ratio."""
-    from genlfd.report.table import format_table
+    """Path metrics as a table: distances in millimetres, the unitless ones (RATIO_METRICS) as they are."""
+    from genlfd.report.table import RATIO_METRICS, format_table
 
     notes = {
         "d_start": "first point to the true pre-grasp point (x-y)", "d_end": "last point to the true drop point (x-y)",
@@ -377,13 +377,15 @@ def metrics_table(metrics: dict) -> str:
     notes.update({"clearance_min": "least x-y distance from the path to an obstacle's outline",
                   "d_spine": "mean x-y distance of the gluing samples to the spine line",
                   "length_ratio": "x-y path length / the teacher's path without obstacles",
-                  "spine_coverage": "share of the spine the planned path follows within 5 mm"})
-    ratios = {"efficiency": "start-to-end distance / path length (x-y; 1 is best)", "length_ratio": None,
-              "spine_coverage": None}
+                  "length_ratio_beside": "length_ratio in the scenes with no obstacle in the way",
+                  "length_ratio_in_way": "length_ratio in the scenes with an obstacle in the way",
+                  "extra_turns_beside": "turns > 0.5 rad beyond the obstacle-free teacher's, none in the way",
+                  "spine_coverage": "share of the spine the planned path follows within 5 mm",
+                  "efficiency": "start-to-end distance / path length (x-y; 1 is best)"})
     rows = []
     for k, v in metrics.items():
-        if k in ratios:
-            rows.append([k, "", f"{v:.3f}", ratios[k] or notes[k]])
+        if k in RATIO_METRICS:
+            rows.append([k, "", f"{v:.3f}", notes.get(k, "")])
         else:
             rows.append([k, f"{v * 1000:.2f}", "", notes.get(k, "")])
     return format_table(["path metric (mean over scenes)", "mm", "ratio", "meaning"], rows)

@@ -106,7 +106,11 @@ class AroundObstacles(PickAndPlace):
         """Beside pick-and-place's: ``clearance_min``, the least x-y distance from the path to an
         obstacle's outline while the path is below its top plus the hand's height (metres), and
         ``length_ratio``, the x-y length of the path over the teacher's path in the same scene
-        without obstacles."""
+        without obstacles; that ratio again as ``length_ratio_beside`` in the scenes with no
+        obstacle in the way (NaN in the others, so the mean is over those scenes) and
+        ``length_ratio_in_way`` in the rest, and ``extra_turns_beside``, the path's turns sharper
+        than 0.5 rad (between steps of 1 mm or more) less the obstacle-free teacher's, in the scenes
+        with none in the way (the issue's "as smooth and short as without it")."""
         from genlfd import metrics
         from genlfd.sim.waypoints import interpolate
 
@@ -122,7 +126,15 @@ class AroundObstacles(PickAndPlace):
             clear.append(float(gap.min()) if len(gap) else float("inf"))
         free = interpolate(PickAndPlace.waypoints(self.without_obstacles(), poses, 10, 12))
         out["clearance_min"] = min(clear)
-        out["length_ratio"] = metrics.path_length(path[:, 1:3]) / metrics.path_length(free[:, 1:3])
+        ratio = metrics.path_length(path[:, 1:3]) / metrics.path_length(free[:, 1:3])
+        beside = not self.in_the_way(poses)
+        out["length_ratio"] = ratio
+        out["length_ratio_beside"] = ratio if beside else float("nan")
+        out["length_ratio_in_way"] = float("nan") if beside else ratio
+        # Steps under 1 mm are not counted: in a lift or a descent the x-y direction of a
+        # reproduced path's sub-millimetre drift is noise, not a turn.
+        turns = [metrics.turning_count(p[:, 1:3], min_segment=1e-3) for p in (path, free)]
+        out["extra_turns_beside"] = float(turns[0] - turns[1]) if beside else float("nan")
         return out
 
     def without_obstacles(self) -> PickAndPlace:
