@@ -64,6 +64,8 @@ add_library(genlfd STATIC
   # orientation-less frames and rings
   cpp/src/olf.cpp
   cpp/src/olf_likelihood.cpp
+  cpp/src/olf_predictive.cpp
+  cpp/src/olf_turns.cpp
   cpp/src/anchor.cpp
   cpp/src/ring_geometry.cpp
   cpp/src/ring_model.cpp

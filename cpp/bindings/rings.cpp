@@ -192,6 +192,27 @@ void bind_rings(py::module_& m) {
     return out;
   }, py::arg("model"), py::arg("demonstrations"), py::arg("responsibilities"), py::arg("windows") = 0,
      "Held-out likelihood OLF criterion (olf.hpp identify_olf_likelihood): one dict per frame.");
+  m.def("identify_olf_turns", [](const DataLayout& layout, py::handle demos) {
+    py::list out;
+    for (const TurnEvidence& f : identify_olf_turns(layout, demos_of(demos, "demonstrations"))) {
+      py::list per_demo;
+      for (size_t m = 0; m < f.demo_gain.size(); ++m) {
+        py::dict d;
+        d["gain"] = f.demo_gain[m];
+        d["region"] = py::make_tuple(f.region_start[m], f.region_end[m]);
+        per_demo.append(d);
+      }
+      py::dict fd;
+      fd["olf"] = f.olf;
+      fd["gain"] = f.gain;
+      fd["noise"] = f.noise;
+      fd["alternatives"] = f.alternatives;
+      fd["demos"] = per_demo;
+      out.append(fd);
+    }
+    return out;
+  }, py::arg("layout"), py::arg("demonstrations"),
+     "Turns OLF criterion (olf.hpp identify_olf_turns): one dict per frame.");
 
   py::class_<RingTPGMM>(m, "RingTPGMMCore", "C++ ring TP-GMM; use genlfd.RingTPGMM.")
       .def(py::init([](const TPGMM& tmpl, bool classify_smoothing, double eigen_ratio, double angle, double coverage,

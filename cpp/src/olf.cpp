@@ -100,4 +100,19 @@ std::vector<bool> olf_flags(const std::vector<FrameDiagnostics>& diagnostics, co
   return flags;
 }
 
+std::string to_string(OLFCriterion c) {
+  switch (c) {
+    case OLFCriterion::Likelihood: return "likelihood";
+    case OLFCriterion::Turns: return "turns";
+    default: return "thesis";
+  }
+}
+
+OLFCriterion olf_criterion_from_string(const std::string& s) {
+  if (s == "thesis") return OLFCriterion::Thesis;
+  if (s == "likelihood") return OLFCriterion::Likelihood;
+  if (s == "turns") return OLFCriterion::Turns;
+  throw InvalidInput("OLF criterion must be \"thesis\", \"likelihood\" or \"turns\", got \"" + s + "\"");
+}
+
 }  // namespace genlfd

@@ -289,7 +289,7 @@ class RingTPGMM(Params):
         return self
 
 
-OLF_CRITERIA = ("thesis", "likelihood")
+OLF_CRITERIA = ("thesis", "likelihood", "turns")
 
 
 def identify_olf(tpgmm: TPGMM, demonstrations, *, eigen_ratio: float = _R["eigen_ratio"],
@@ -302,6 +302,11 @@ def identify_olf(tpgmm: TPGMM, demonstrations, *, eigen_ratio: float = _R["eigen
     oriented when, on a component window it is mostly in charge of, its own axes predict each
     held-out demonstration's local positions better than both world axes (orientation removed)
     and a ring (radius only); the thresholds below are not used.
+    ``criterion="turns"``: the held-out test of whether the local positions turn with the frame
+    (docs/rings.md): where the other demonstrations say the frame's own axes explain the path better
+    than every model that knows its position but not its rotation (a ring, world axes, axes towards
+    each other frame), do they predict the held-out demonstration better? The fit and the
+    thresholds are not used (only its layout), so smoothing does not change the verdict.
 
     Parameters
     ----------
@@ -312,7 +317,7 @@ def identify_olf(tpgmm: TPGMM, demonstrations, *, eigen_ratio: float = _R["eigen
         The training demonstrations.
     eigen_ratio, angle, coverage : float
         Thresholds of the thesis criteria, as in :class:`RingTPGMM`.
-    criterion : {"thesis", "likelihood"}, default "thesis"
+    criterion : {"thesis", "likelihood", "turns"}, default "thesis"
     windows : int, default 0
         Likelihood criterion only: 0 judges each component window of ``tpgmm``; a power of 2, n,
         judges dyadic time windows (the whole path, halves, ..., n parts) instead.
@@ -325,11 +330,17 @@ def identify_olf(tpgmm: TPGMM, demonstrations, *, eigen_ratio: float = _R["eigen
         Thesis: as :attr:`RingTPGMM.olf_diagnostics_`. Likelihood: per frame ``olf``,
         ``rotates``, ``noise`` (metres), ``threshold`` (log of the number of windows, nats) and
         ``components``, one dict per window with ``gain`` (nats), ``share`` (0-1) and ``oriented``.
+        Turns: per frame ``olf``, ``gain`` (the summed held-out gain, nats; OF iff > 0), ``noise``
+        (metres), ``alternatives`` (the orientation-free models compared) and ``demos``, one dict
+        per held-out demonstration with ``region`` (start, end steps) and ``gain`` (nats).
     """
     if criterion not in OLF_CRITERIA:
         raise InvalidInput(f"criterion: expected one of {OLF_CRITERIA}, got {criterion!r}")
     demos = _as_demonstrations(demonstrations)
     core = tpgmm._fitted("identify_olf")
+    if criterion == "turns":
+        diag = _genlfd.identify_olf_turns(core.layout, demos)
+        return np.array([d["olf"] for d in diag], dtype=bool), diag
     gamma = core.responsibilities(demos, None)
     if criterion == "likelihood":
         diag = _genlfd.identify_olf_likelihood(core, demos, gamma, int(windows))

@@ -60,9 +60,10 @@ std::vector<bool> olf_flags(const std::vector<FrameDiagnostics>& diagnostics,
 /// Which OLF criterion classifies.
 enum class OLFCriterion {
   Thesis,      ///< the three component criteria of GENLFD.md section 5 (identify_olf)
-  Likelihood,  ///< held-out likelihood: do the local positions turn with the frame (identify_olf_likelihood)
+  Likelihood,  ///< held-out likelihood on the fit's windows where the frame is in charge (identify_olf_likelihood)
+  Turns,       ///< held-out test of whether the local positions turn with the frame (identify_olf_turns)
 };
-std::string to_string(OLFCriterion c);                      ///< "thesis" | "likelihood"
+std::string to_string(OLFCriterion c);                      ///< "thesis" | "likelihood" | "turns"
 OLFCriterion olf_criterion_from_string(const std::string& s);  ///< @throws InvalidInput
 
 /// The held-out likelihood criterion's evidence for one frame.
@@ -104,5 +105,41 @@ struct FrameEvidence {
 ///         NotFittedError
 std::vector<FrameEvidence> identify_olf_likelihood(const TPGMM& model, const std::vector<Demonstration>& demos,
                                                    const Eigen::MatrixXd& responsibilities, int windows = 0);
+
+/// The turns criterion's evidence for one frame.
+struct TurnEvidence {
+  bool olf = true;     ///< the verdict: gain <= 0
+  double gain = 0.0;   ///< G, the sum of demo_gain (nats)
+  double noise = 0.0;  ///< the noise scale used as the covariance floor, local units (metres)
+  /// The orientation-free models compared, in order: "ring", "world" (only if the frame turns in
+  /// the world), "toward <q>" for each other frame q whose direction does not turn with p.
+  std::vector<std::string> alternatives;
+  /// Per held-out demonstration m: the steps [region_start, region_end) the other demonstrations
+  /// say the frame's axes explain best (empty when they say nowhere), and the held-out gain there.
+  std::vector<int> region_start, region_end;
+  std::vector<double> demo_gain;
+};
+
+/// Orientation-less frames by a held-out test of whether the local positions turn with the frame
+/// (issue 9). No fit is used. An OLF is a frame whose rotation tells nothing about the path that
+/// its position and the other frames' positions do not; so for frame p, at every step t, the
+/// local positions A_m^-1 (x - b_m) (**oriented**) compete with models that know p's position but
+/// not its rotation: the **ring** (radius only, angle uniform), **world** axes (x - b_m) / s_m, and
+/// for every other frame q the axes **toward q** (x axis from b_p to b_q). Each is a Student-t
+/// posterior predictive of a held-out demonstration from the others at the same t (the
+/// predictives of identify_olf_likelihood). The test is honest: for every demonstration m held
+/// out in turn, the other M - 1 alone (a leave-one-out among themselves) decide, per step, which
+/// orientation-free model is best and where the oriented one beats it: the longest-by-gain run of
+/// consecutive steps where it does ("where the frame's orientation matters", a slit). Demonstration
+/// m then scores the oriented model against the chosen orientation-free one on that run, so the
+/// choice of steps and models costs held-out likelihood when it was chance. Frame p is an OF iff
+/// the summed held-out gain G > 0: where the other demonstrations say the frame's axes carry the
+/// path, they predict the held-out demonstrations better. A model that equals the oriented one up
+/// to a fixed rotation in every demonstration (a frame that never turns, for world axes) is the
+/// same model and is not compared. Frames with other than two spatial dimensions are OF.
+/// @param demos training demonstrations, all with the same number of steps, M >= 3 (the inner
+///        leave-one-out needs two)
+/// @throws InvalidInput (fewer than 3 demonstrations, unequal lengths or frame counts)
+std::vector<TurnEvidence> identify_olf_turns(const DataLayout& layout, const std::vector<Demonstration>& demos);
 
 }  // namespace genlfd
