@@ -11,10 +11,14 @@ from genlfd.experiments import olf_identifier, ring_vs_plain
 def test_olf_identifier_contract(capsys):
     out = olf_identifier.run(argparse.Namespace(seeds=1, angle_range=None, thesis_data=None))
     cells = out["cells"]
-    assert len(cells) == 2 * 3 * 4 * 2 * 2  # K x M x L x smoothing x criterion
+    assert len(cells) == 2 * 3 * 4 * 2 * 3  # K x M x L x smoothing x criterion
     assert {tuple(sorted(c)) for c in cells} == {("K", "L", "M", "criterion", "f1", "fn", "fp", "smoothing")}
-    assert out["min_f1_with_smoothing"] == min(c["f1"] for c in cells
-                                               if c["smoothing"] and c["criterion"] == "likelihood")
+    assert out["min_f1_with_smoothing"] == min(c["f1"] for c in cells if c["smoothing"] and c["criterion"] == "turns")
+    assert out["min_f1_likelihood_with_smoothing"] == min(c["f1"] for c in cells
+                                                          if c["smoothing"] and c["criterion"] == "likelihood")
+    # The turns criterion uses no fit: the same verdicts whatever the smoothing.
+    turns = {(c["K"], c["M"], c["L"], c["smoothing"]): c["f1"] for c in cells if c["criterion"] == "turns"}
+    assert all(turns[(K, M, L, True)] == f1 for (K, M, L, sm), f1 in turns.items())
     assert out["min_f1_thesis_criteria"] == min(c["f1"] for c in cells if c["smoothing"] and c["criterion"] == "thesis")
     assert all(0.0 <= c["f1"] <= 1.0 for c in cells)
     json.dumps(out, allow_nan=False)

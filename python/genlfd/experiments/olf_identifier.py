@@ -3,9 +3,11 @@
 Every frame of OF-OF, OF-OLF and OLF-OLF synthetic runs is classified (OLF is the positive class)
 for every cell of K x M x L, with the classifying TP-GMM fitted with and without the
 demonstration-aware smoothing, on the same demonstrations (seeds 0..n-1, the generator's
-defaults otherwise), by two criteria: the held-out likelihood test (``criterion="likelihood"``,
-docs/rings.md; its component windows come from the classifying fit) and the thesis's three
-component criteria (GENLFD.md section 5).
+defaults otherwise), by three criteria: the held-out test of whether the local positions turn with
+the frame (``criterion="turns"``, docs/rings.md; it uses no fit, so its verdicts are the same with
+and without smoothing, and it is the criterion the goal is judged on), the held-out likelihood test
+(``criterion="likelihood"``; its component windows come from the classifying fit) and the thesis's
+three component criteria (GENLFD.md section 5).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ KS = (3, 4)
 MS = (4, 5, 6)
 LS = (0.10, 0.15, 0.20, 0.25)
 TRUTH = {"OF-OF": (False, False), "OF-OLF": (False, True), "OLF-OLF": (True, True)}
-CRITERIA = ("likelihood", "thesis")
+CRITERIA = ("turns", "likelihood", "thesis")
 GOAL = 0.98
 
 
@@ -60,7 +62,8 @@ def _thesis_tasks(root: str, windows: int = 0) -> dict:
     from genlfd.rings import identify_olf
 
     rows, out = [], {}
-    crit = {"smoothed": (True, "thesis"), "unsmoothed": (False, "thesis"), "likelihood": (True, "likelihood")}
+    crit = {"smoothed": (True, "thesis"), "unsmoothed": (False, "thesis"), "likelihood": (True, "likelihood"),
+            "turns": (True, "turns")}
     for task_json in sorted(Path(root).glob("*/task.json")):
         meta = json.loads(task_json.read_text())
         res = meta.get("original_matlab_results", {})
@@ -86,11 +89,11 @@ def _thesis_tasks(root: str, windows: int = 0) -> dict:
             row += ["".join(map(str, flags[name])), agree(flags[name])]
         rows.append(row + [len(original)])
         out[meta["name"]] = {"original": original, "smoothing": flags["smoothed"], "no_smoothing": flags["unsmoothed"],
-                             "likelihood": flags["likelihood"]}
+                             "likelihood": flags["likelihood"], "turns": flags["turns"]}
     print("\nThesis tasks, the original's lead frames (1 = OLF): the thesis criteria with and without smoothing, "
-          "and the likelihood criterion (smoothed fit's windows), vs the original's flags")
+          "the likelihood criterion (smoothed fit's windows) and the turns criterion, vs the original's flags")
     print(format_table(["task", "original", "thesis smoothed", "agree", "thesis unsmoothed", "agree",
-                        "likelihood", "agree", "frames"], rows))
+                        "likelihood", "agree", "turns", "agree", "frames"], rows))
     return out
 
 
@@ -114,6 +117,7 @@ def run(args) -> dict:
     windows = int(getattr(args, "windows", 0) or 0)
     cells, rows = [], {}
     failed = {True: {}, False: {}}  # smoothing -> criterion -> count, over OF frames called OLF
+    turns = {}  # the turns criterion uses no fit: one verdict per task, whatever K and smoothing
     for smoothing in (True, False):
         for K in KS:
             for M in MS:
@@ -124,7 +128,13 @@ def run(args) -> dict:
                             demos, layout = tasks[(M, L, seed, variant)]
                             model = genlfd.TPGMM(K, smoothing=smoothing).fit(demos, layout)
                             for c in CRITERIA:
-                                flags, diag = identify_olf(model, demos, criterion=c, windows=windows)
+                                if c == "turns":
+                                    key = (M, L, seed, variant)
+                                    if key not in turns:
+                                        turns[key] = identify_olf(model, demos, criterion=c)
+                                    flags, diag = turns[key]
+                                else:
+                                    flags, diag = identify_olf(model, demos, criterion=c, windows=windows)
                                 for got, want, d in zip(flags, truth, diag):
                                     if c == "thesis" and got and not want:
                                         _tally_nearest_miss(d, failed[smoothing])
@@ -142,7 +152,7 @@ def run(args) -> dict:
     table = []
     for (K, M, L), r in rows.items():
         line = [K, M, f"{round(100 * L)}%"]
-        for key in ((True, "likelihood"), (True, "thesis")):
+        for key in ((True, "turns"), (True, "likelihood"), (True, "thesis")):
             line += list(r[key])
         line.append("1.0")
         for key in ((False, "likelihood"), (False, "thesis")):
@@ -150,25 +160,28 @@ def run(args) -> dict:
         table.append(line)
     print(f"OLF identifier, F1 with OLF positive over {3 * 2 * len(seeds)} frames per cell "
           f"({len(seeds)} runs each of OF-OF, OF-OLF, OLF-OLF); fp = OF called OLF, fn = OLF called OF")
-    print("likelihood: the held-out likelihood criterion (docs/rings.md), windows: "
+    print("turns: the held-out test of whether the local positions turn with the frame (docs/rings.md; no fit, "
+          "so the same without smoothing); likelihood: the held-out likelihood criterion, windows: "
           f"{'the classifying fit' + chr(39) + 's components' if not windows else f'dyadic, down to {windows} parts'}; "
           "thesis: the three criteria of GENLFD.md 5")
-    print(format_table(["K", "M", "L", "F1 likelihood", "fp", "fn", "F1 thesis", "fp", "fn", "thesis 4.1",
+    print(format_table(["K", "M", "L", "F1 turns", "fp", "fn", "F1 likelihood", "fp", "fn", "F1 thesis", "fp", "fn",
+                        "thesis 4.1",
                         "no-smooth: likelihood", "fp", "fn", "thesis", "fp", "fn"], table))
 
     def f1s(smoothing, c):
         return [x["f1"] for x in cells if x["smoothing"] == smoothing and x["criterion"] == c]
 
-    with_s, thesis_s = f1s(True, "likelihood"), f1s(True, "thesis")
+    with_s, like_s, thesis_s = f1s(True, "turns"), f1s(True, "likelihood"), f1s(True, "thesis")
     without, like_u = f1s(False, "thesis"), f1s(False, "likelihood")
     mean = lambda v: sum(v) / len(v)
     missed = [f"K={c['K']} M={c['M']} L={round(100 * c['L'])}%" for c in cells
-              if c["smoothing"] and c["criterion"] == "likelihood" and c["f1"] < GOAL]
-    print(f"mean / min F1 with smoothing: likelihood {mean(with_s):.3f} / {min(with_s):.3f}, thesis criteria "
+              if c["smoothing"] and c["criterion"] == "turns" and c["f1"] < GOAL]
+    print(f"mean / min F1 with smoothing: turns {mean(with_s):.3f} / {min(with_s):.3f}, likelihood "
+          f"{mean(like_s):.3f} / {min(like_s):.3f}, thesis criteria "
           f"{mean(thesis_s):.3f} / {min(thesis_s):.3f}; without smoothing: likelihood {mean(like_u):.3f} / "
           f"{min(like_u):.3f}, thesis criteria {mean(without):.3f} / {min(without):.3f} "
           "(thesis: 1.0 in every cell with smoothing (Table 4.1); Table 4.2, without, fails)")
-    print(f"goal (likelihood criterion, F1 >= {GOAL} in every cell with smoothing): "
+    print(f"goal (turns criterion, F1 >= {GOAL} in every cell with smoothing): "
           f"{'met' if not missed else 'NOT met in ' + str(len(missed)) + ' of ' + str(len(with_s)) + ' cells: ' + ', '.join(missed)}")
     if missed:
         print("why: docs/rings.md")
@@ -181,6 +194,7 @@ def run(args) -> dict:
     thesis = _thesis_tasks(args.thesis_data, windows) if getattr(args, "thesis_data", None) else None
     print(f"time: {time.perf_counter() - start:.1f} s")
     return {"thesis_tasks": thesis, "cells": cells, "min_f1_with_smoothing": min(with_s),
-            "min_f1_thesis_criteria": min(thesis_s), "min_f1_without_smoothing": min(without),
+            "min_f1_thesis_criteria": min(thesis_s), "min_f1_likelihood_with_smoothing": min(like_s),
+            "mean_f1_with_smoothing": mean(with_s), "min_f1_without_smoothing": min(without),
             "min_f1_likelihood_without_smoothing": min(like_u), "likelihood_windows": windows,
             "seconds": round(elapsed, 2)}
