@@ -129,14 +129,15 @@ struct TurnEvidence {
 /// posterior predictive of a held-out demonstration from the others at the same t (the
 /// predictives of identify_olf_likelihood). The test is honest: for every demonstration m held
 /// out in turn, the other M - 1 alone (a leave-one-out among themselves) decide, per step, which
-/// orientation-free model is best and where the oriented one beats it: the longest-by-gain run of
-/// consecutive steps where it does ("where the frame's orientation matters", a slit). Demonstration
-/// m then scores the oriented model against the chosen orientation-free one on that run, so the
-/// choice of steps and models costs held-out likelihood when it was chance. Frame p is an OF iff
-/// the summed held-out gain G > 0: where the other demonstrations say the frame's axes carry the
-/// path, they predict the held-out demonstrations better. A model that equals the oriented one up
-/// to a fixed rotation in every demonstration (a frame that never turns, for world axes) is the
-/// same model and is not compared. Frames with other than two spatial dimensions are OF.
+/// orientation-free model is best and where the oriented one beats it: of the runs of consecutive
+/// steps where it does, the one with the largest summed gain ("where the frame's orientation
+/// matters", a slit). Demonstration m then scores the oriented model against the chosen
+/// orientation-free one on that run, so the choice of steps and models costs held-out likelihood
+/// when it was chance. Frame p is an OF iff the summed held-out gain G > 0: where the other
+/// demonstrations say the frame's axes carry the path, they predict the held-out demonstrations
+/// better. A model that equals the oriented one up to a fixed rotation in every demonstration (a
+/// frame that never turns, for world axes) is the same model and is not compared. Frames with
+/// other than two spatial dimensions are OF.
 /// @param demos training demonstrations, all with the same number of steps, M >= 3 (the inner
 ///        leave-one-out needs two)
 /// @throws InvalidInput (fewer than 3 demonstrations, unequal lengths or frame counts)

@@ -56,13 +56,15 @@ def run(args) -> dict:
 
     start = time.perf_counter()
     n_seeds, n_scenes = int(getattr(args, "seeds", 10)), int(getattr(args, "scenes", 10))
-    methods = ("ring", "plain", "ring, true flags", "ring, section 7 as written", "ring, nearest-plain",
+    from genlfd.rings import identify_olf
+
+    methods = ("ring", "plain", "ring, true flags", "ring, turns flags", "ring, section 7 as written", "ring, nearest-plain",
                "ring, OF point nearest mean", "ring, lower-index", "ring, majority-vote", "ring, K radius comps",
                "ring, smoothed fit", "ground truth")
-    results, flag_rate = {}, {}
+    results, flag_rate, turns_rate = {}, {}, {}
     for variant, truth in TRUTH.items():
         paths = {m: [] for m in methods}
-        truths, flagged, eps = [], [], None
+        truths, flagged, flagged_turns, eps = [], [], [], None
         for seed in range(n_seeds):
             task = make_two_frame_task(variant, 5, random_state=seed)
             eps = 0.05 * task.distance
@@ -71,6 +73,10 @@ def run(args) -> dict:
             smoothed = genlfd.RingTPGMM(4, smoothing=True).fit(demos, task.layout)
             k_rings = genlfd.RingTPGMM(4, ring_components=4).fit(demos, task.layout)
             exact = genlfd.RingTPGMM.from_parts(model.tpgmm_, truth, model.ring_models_)
+            # The turns criterion's flags (docs/rings.md) on the same reproduction model and rings.
+            turns_flags = identify_olf(model.tpgmm_, demos, criterion="turns")[0].tolist()
+            by_turns = genlfd.RingTPGMM.from_parts(model.tpgmm_, turns_flags, model.ring_models_)
+            flagged_turns.append(turns_flags)
             flagged.append(model.olf_flags_.tolist())
             rng = np.random.default_rng(1000 + seed)
             for _ in range(n_scenes):
@@ -79,6 +85,7 @@ def run(args) -> dict:
                 paths["ring"].append(model.reproduce(frames)[0])
                 paths["plain"].append(model.reproduce(frames, rings=False)[0])
                 paths["ring, true flags"].append(exact.reproduce(frames)[0])
+                paths["ring, turns flags"].append(by_turns.reproduce(frames)[0])
                 paths["ground truth"].append(clean[:, 1:])
                 paths["ring, K radius comps"].append(k_rings.reproduce(frames)[0])
                 for rule in ("nearest-plain", "lower-index", "majority-vote"):
@@ -93,6 +100,7 @@ def run(args) -> dict:
         results[variant] = {m: _metrics(paths[m], truths, eps) for m in methods}
         results[variant]["identical"] = bool(all(np.array_equal(a, b) for a, b in zip(paths["ring"], paths["plain"])))
         flag_rate[variant] = np.mean(flagged, axis=0).tolist()
+        turns_rate[variant] = np.mean(flagged_turns, axis=0).tolist()
     elapsed = time.perf_counter() - start
 
     n = n_seeds * n_scenes
@@ -111,7 +119,7 @@ def run(args) -> dict:
                         "d_total mm", "d_start mm", "d_end mm"], rows))
     for variant in TRUTH:
         print(f"{variant}: fraction of training sets flagging each frame OLF: {flag_rate[variant]} "
-              f"(truth {[float(x) for x in TRUTH[variant]]})")
+              f"(truth {[float(x) for x in TRUTH[variant]]}; turns criterion {turns_rate[variant]})")
 
     goals = []
     for variant in ("OF-OLF", "OLF-OLF"):
@@ -135,7 +143,8 @@ def run(args) -> dict:
         entry = {"ring": {k: results[variant]["ring"][k] for k in keep},
                  "plain": {k: results[variant]["plain"][k] for k in keep},
                  "alternatives": {m: {k: results[variant][m][k] for k in keep} for m in methods[2:]},
-                 "identical": results[variant]["identical"], "olf_flag_rate": flag_rate[variant]}
+                 "identical": results[variant]["identical"], "olf_flag_rate": flag_rate[variant],
+                 "olf_flag_rate_turns": turns_rate[variant]}
         out["tasks"][variant] = entry
     out["goals"] = {name: ok for name, ok, _ in goals}
     out["seconds"] = round(elapsed, 2)
