@@ -67,6 +67,7 @@ add_library(genlfd STATIC
   cpp/src/anchor.cpp
   cpp/src/ring_geometry.cpp
   cpp/src/ring_model.cpp
+  cpp/src/ring_direction.cpp
   cpp/src/ring_tpgmm.cpp
   cpp/src/ring_tpgmr.cpp
   cpp/src/ring_model_io.cpp

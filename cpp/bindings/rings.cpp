@@ -78,9 +78,39 @@ RingModel ring_from_arrays(py::handle priors, py::handle means, py::handle covs)
   return RingModel(std::move(g));
 }
 
+py::tuple gmm_arrays_nd(const GMM& g) {
+  const py::ssize_t K = g.priors.size(), D = g.means.rows();
+  py::array_t<double> covs({K, D, D});
+  py::array_t<double> means({K, D});
+  for (py::ssize_t k = 0; k < K; ++k)
+    for (py::ssize_t a = 0; a < D; ++a) {
+      means.mutable_at(k, a) = g.means(a, k);
+      for (py::ssize_t b = 0; b < D; ++b) covs.mutable_at(k, a, b) = g.covariances(a, D * k + b);
+    }
+  return py::make_tuple(to_array(g.priors.data(), {K}), means, covs);
+}
+
+DirectionModel direction_from_arrays(py::handle priors, py::handle means, py::handle covs) {
+  CArray a = as_array(priors, "priors"), b = as_array(means, "means"), c = as_array(covs, "covariances");
+  check_shape(a, "priors", {-1}, "(K,)");
+  const py::ssize_t K = a.shape(0);
+  check_shape(b, "means", {K, 4}, "(K, 4) rows (t, r, c, s)", true);
+  check_shape(c, "covariances", {K, 4, 4}, "(K, 4, 4)");
+  GMM g;
+  g.priors = Eigen::Map<const Eigen::VectorXd>(a.data(), K);
+  g.means.resize(4, K);
+  g.covariances.resize(4, 4 * K);
+  for (py::ssize_t k = 0; k < K; ++k)
+    for (int i = 0; i < 4; ++i) {
+      g.means(i, k) = b.at(k, i);
+      for (int j = 0; j < 4; ++j) g.covariances(i, 4 * k + j) = c.at(k, i, j);
+    }
+  return DirectionModel(std::move(g));
+}
+
 RingTPGMMOptions ring_options(const TPGMM& tmpl, bool classify_smoothing, double eigen_ratio, double angle,
                               double coverage, const std::string& side_rule, int ring_components,
-                              const std::string& of_point) {
+                              const std::string& of_point, const std::string& ring_rule) {
   RingTPGMMOptions o;
   o.ring_components = ring_components;
   o.tpgmm = tmpl.options();
@@ -90,6 +120,7 @@ RingTPGMMOptions ring_options(const TPGMM& tmpl, bool classify_smoothing, double
   o.olf.coverage = coverage;
   o.side_rule = side_rule_from_string(side_rule);
   o.of_point = of_point_from_string(of_point);
+  o.ring_rule = ring_rule_from_string(ring_rule);
   o.validate();
   return o;
 }
@@ -122,10 +153,12 @@ void bind_rings(py::module_& m) {
   ring_defaults["coverage"] = kRing.olf.coverage;
   ring_defaults["side_rule"] = to_string(kRing.side_rule);
   ring_defaults["of_point"] = to_string(kRing.of_point);
+  ring_defaults["ring_rule"] = to_string(kRing.ring_rule);
   m.attr("RING_DEFAULTS") = ring_defaults;
   m.attr("SIDE_RULES") = py::make_tuple(to_string(SideRule::NearestPlain), to_string(SideRule::NearestPrevious),
                                         to_string(SideRule::LowerIndex), to_string(SideRule::MajorityVote));
   m.attr("OF_POINTS") = py::make_tuple(to_string(OFPoint::NearestMean), to_string(OFPoint::NearestPrevious));
+  m.attr("RING_RULES") = py::make_tuple(to_string(RingRule::Directed), to_string(RingRule::Point));
   py::module_ g = m.def_submodule("ring_geometry", "Ring-to-point geometry (GENLFD.md section 7)");
   g.attr("RING_MIN_DISTANCE") = kRingMinDistance;
   g.def("nearest_on_ring_to_circle", [](py::handle c, double r, py::handle oc, double orad, py::handle hint, int side) {
@@ -195,33 +228,43 @@ void bind_rings(py::module_& m) {
 
   py::class_<RingTPGMM>(m, "RingTPGMMCore", "C++ ring TP-GMM; use genlfd.RingTPGMM.")
       .def(py::init([](const TPGMM& tmpl, bool classify_smoothing, double eigen_ratio, double angle, double coverage,
-                       const std::string& side_rule, int ring_components, const std::string& of_point) {
+                       const std::string& side_rule, int ring_components, const std::string& of_point,
+                       const std::string& ring_rule) {
              return RingTPGMM(ring_options(tmpl, classify_smoothing, eigen_ratio, angle, coverage, side_rule,
-                                           ring_components, of_point));
+                                           ring_components, of_point, ring_rule));
            }),
            py::arg("template"), py::arg("classify_smoothing") = kRing.classify_smoothing,
            py::arg("eigen_ratio") = kRing.olf.eigen_ratio, py::arg("angle") = kRing.olf.angle,
            py::arg("coverage") = kRing.olf.coverage, py::arg("side_rule") = to_string(kRing.side_rule),
-           py::arg("ring_components") = kRing.ring_components, py::arg("of_point") = to_string(kRing.of_point))
+           py::arg("ring_components") = kRing.ring_components, py::arg("of_point") = to_string(kRing.of_point),
+           py::arg("ring_rule") = to_string(kRing.ring_rule))
       .def("fit", [](RingTPGMM& s, const std::vector<Demonstration>& demos, const DataLayout& layout,
                      const std::map<int, bool>& overrides) { s.fit(demos, layout, overrides); },
            py::arg("demonstrations"), py::arg("layout"), py::arg("overrides") = std::map<int, bool>{})
       .def_static("from_parts", [](const TPGMM& model, bool classify_smoothing, double eigen_ratio, double angle,
                                    double coverage, const std::string& side_rule, int ring_components,
                                    const std::vector<bool>& flags, const std::map<int, py::tuple>& rings,
-                                   const std::string& of_point) {
+                                   const std::string& of_point, const std::string& ring_rule,
+                                   const std::map<std::pair<int, int>, py::tuple>& directions) {
         std::map<int, RingModel> rm;
         for (const auto& [p, t] : rings) {
           if (t.size() != 3) throw InvalidInput("ring_models: expected (priors, means, covariances) per frame");
           rm.emplace(p, ring_from_arrays(t[0], t[1], t[2]));
         }
-        return RingTPGMM::from_parts(
-            ring_options(model, classify_smoothing, eigen_ratio, angle, coverage, side_rule, ring_components, of_point),
-            model,
-            flags, std::move(rm));
+        DirectionModels dm;
+        for (const auto& [pq, t] : directions) {
+          if (t.size() != 3)
+            throw InvalidInput("direction_models: expected (priors, means, covariances) per (frame, reference)");
+          dm.emplace(pq, direction_from_arrays(t[0], t[1], t[2]));
+        }
+        return RingTPGMM::from_parts(ring_options(model, classify_smoothing, eigen_ratio, angle, coverage, side_rule,
+                                                  ring_components, of_point, ring_rule),
+                                     model, flags, std::move(rm), {}, {}, std::move(dm));
       }, py::arg("model"), py::arg("classify_smoothing"), py::arg("eigen_ratio"), py::arg("angle"),
          py::arg("coverage"), py::arg("side_rule"), py::arg("ring_components"), py::arg("olf_flags"),
-         py::arg("ring_models"), py::arg("of_point") = to_string(kRing.of_point))
+         py::arg("ring_models"), py::arg("of_point") = to_string(kRing.of_point),
+         py::arg("ring_rule") = to_string(kRing.ring_rule),
+         py::arg("direction_models") = std::map<std::pair<int, int>, py::tuple>{})
       .def_property_readonly("fitted", &RingTPGMM::fitted)
       .def_property_readonly("model", [](const RingTPGMM& s) { return s.model(); })
       .def_property_readonly("olf_flags", [](const RingTPGMM& s) { return std::vector<bool>(s.olf_flags()); })
@@ -231,6 +274,13 @@ void bind_rings(py::module_& m) {
         for (const auto& [p, r] : s.ring_models()) d[py::int_(p)] = gmm_arrays(r.gmm());
         return d;
       })
+      .def_property_readonly("direction_models", [](const RingTPGMM& s) {
+        py::dict d;
+        for (const auto& [pq, m] : s.direction_models()) d[py::make_tuple(pq.first, pq.second)] = gmm_arrays_nd(m.gmm());
+        return d;
+      })
+      .def_property("ring_rule", [](const RingTPGMM& s) { return to_string(s.options().ring_rule); },
+                    [](RingTPGMM& s, const std::string& r) { s.set_ring_rule(ring_rule_from_string(r)); })
       .def_property("side_rule", [](const RingTPGMM& s) { return to_string(s.options().side_rule); },
                     [](RingTPGMM& s, const std::string& r) { s.set_side_rule(side_rule_from_string(r)); })
       .def_property("of_point", [](const RingTPGMM& s) { return to_string(s.options().of_point); },

@@ -20,15 +20,21 @@ using json = nlohmann::json;
 
 json finite_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
-json ring_json(const RingModel& r) {
-  const GMM& g = r.gmm();
+// A D-dimensional GMM as {"priors": [K], "means": [K x D], "covariances": [K x D x D]}.
+json gmm_json(const GMM& g) {
+  const Eigen::Index D = g.means.rows();
   json j;
   j["priors"] = std::vector<double>(g.priors.data(), g.priors.data() + g.priors.size());
   json means = json::array(), covs = json::array();
   for (Eigen::Index k = 0; k < g.means.cols(); ++k) {
-    means.push_back({g.means(0, k), g.means(1, k)});
-    const auto c = g.covariances.middleCols(2 * k, 2);
-    covs.push_back({{c(0, 0), c(0, 1)}, {c(1, 0), c(1, 1)}});
+    means.push_back(std::vector<double>(g.means.col(k).data(), g.means.col(k).data() + D));
+    json c = json::array();
+    for (Eigen::Index a = 0; a < D; ++a) {
+      json row = json::array();
+      for (Eigen::Index b = 0; b < D; ++b) row.push_back(g.covariances(a, D * k + b));
+      c.push_back(row);
+    }
+    covs.push_back(c);
   }
   j["means"] = means;
   j["covariances"] = covs;
@@ -64,7 +70,8 @@ struct Reader {
   }
 };
 
-RingModel ring_from_json(const Reader& r, const json& j, const std::string& where) {
+// A D-dimensional GMM whose dimension 1 is a radius (rings: (t, r); directions: (t, r, c, s)).
+GMM gmm_from_json(const Reader& r, const json& j, const std::string& where, int D) {
   const json& pr = r.array(r.key(j, where, "priors"), where + ".priors");
   const long long K = static_cast<long long>(pr.size());
   if (K < 1) r.fail(where + ".priors", "needs at least one component");
@@ -72,24 +79,39 @@ RingModel ring_from_json(const Reader& r, const json& j, const std::string& wher
   const json& cv = r.array(r.key(j, where, "covariances"), where + ".covariances", K);
   GMM g;
   g.priors.resize(K);
-  g.means.resize(2, K);
-  g.covariances.resize(2, 2 * K);
+  g.means.resize(D, K);
+  g.covariances.resize(D, D * K);
   for (long long k = 0; k < K; ++k) {
     const std::string wk = where + "[" + std::to_string(k) + "]";
     g.priors(k) = r.number(pr[k], where + ".priors" + wk);
-    const json& m = r.array(mu[k], wk + ".mean", 2);
-    g.means(0, k) = r.number(m[0], wk + ".mean.t");
-    if (!m[1].is_number() || !std::isfinite(m[1].get<double>()) || m[1].get<double>() < 0)
-      r.fail(wk + ".mean.r", "the mean radius must be a finite number >= 0 (negative or NaN radii are invalid)");
-    g.means(1, k) = m[1].get<double>();
-    const json& c = r.array(cv[k], wk + ".covariance", 2);
-    for (int a = 0; a < 2; ++a) {
-      const json& row = r.array(c[a], wk + ".covariance", 2);
-      for (int b = 0; b < 2; ++b) g.covariances(a, 2 * k + b) = r.number(row[b], wk + ".covariance");
+    const json& m = r.array(mu[k], wk + ".mean", D);
+    for (int a = 0; a < D; ++a) {
+      if (a == 1 && (!m[1].is_number() || !std::isfinite(m[1].get<double>()) || m[1].get<double>() < 0))
+        r.fail(wk + ".mean.r", "the mean radius must be a finite number >= 0 (negative or NaN radii are invalid)");
+      g.means(a, k) = r.number(m[a], wk + ".mean");
+    }
+    const json& c = r.array(cv[k], wk + ".covariance", D);
+    for (int a = 0; a < D; ++a) {
+      const json& row = r.array(c[a], wk + ".covariance", D);
+      for (int b = 0; b < D; ++b) g.covariances(a, D * k + b) = r.number(row[b], wk + ".covariance");
     }
   }
+  return g;
+}
+
+RingModel ring_from_json(const Reader& r, const json& j, const std::string& where) {
+  GMM g = gmm_from_json(r, j, where, 2);
   try {
     return RingModel(std::move(g));
+  } catch (const InvalidInput& e) {
+    r.fail(where, e.what());
+  }
+}
+
+DirectionModel direction_from_json(const Reader& r, const json& j, const std::string& where) {
+  GMM g = gmm_from_json(r, j, where, 4);
+  try {
+    return DirectionModel(std::move(g));
   } catch (const InvalidInput& e) {
     r.fail(where, e.what());
   }
@@ -108,17 +130,26 @@ std::string ring_model_to_json(const RingTPGMM& model) {
   rs["classify_smoothing"] = o.classify_smoothing;
   rs["side_rule"] = to_string(o.side_rule);
   rs["of_point"] = to_string(o.of_point);
+  rs["ring_rule"] = to_string(o.ring_rule);
   rs["ring_components"] = o.ring_components;
   json flags = json::array();
   for (bool f : model.olf_flags()) flags.push_back(f);
   rs["olf_flags"] = flags;
   json rings = json::array();
   for (const auto& [p, ring] : model.ring_models()) {
-    json r = ring_json(ring);
+    json r = gmm_json(ring.gmm());
     r["frame"] = p;
     rings.push_back(r);
   }
   rs["ring_models"] = rings;
+  json dirs = json::array();
+  for (const auto& [pq, d] : model.direction_models()) {
+    json r = gmm_json(d.gmm());
+    r["frame"] = pq.first;
+    r["reference"] = pq.second;
+    dirs.push_back(r);
+  }
+  rs["direction_models"] = dirs;
   json diag = json::array();
   for (const FrameDiagnostics& f : model.diagnostics()) {
     json comps = json::array();
@@ -176,6 +207,13 @@ RingTPGMM ring_model_from_json(const std::string& text, const std::string& sourc
       if (!rs["of_point"].is_string()) r.fail("of_point", "expected a string");
       o.of_point = of_point_from_string(rs["of_point"].get<std::string>());
     }
+    // Version 1 predates the directed rings: its files reproduce by the point rule, as then.
+    o.ring_rule = RingRule::Point;
+    if (ver.get<long long>() >= 2) {
+      const json& rr = r.key(rs, "section", "ring_rule");
+      if (!rr.is_string()) r.fail("ring_rule", "expected a string");
+      o.ring_rule = ring_rule_from_string(rr.get<std::string>());
+    }
     o.validate();
   } catch (const InvalidInput& e) {
     r.fail("options", e.what());
@@ -200,6 +238,26 @@ RingTPGMM ring_model_from_json(const std::string& text, const std::string& sourc
   for (int p = 0; p < P; ++p)
     if (flags[p] && !rings.count(p))
       r.fail("olf_flags[" + std::to_string(p) + "]", "frame " + std::to_string(p) + " is flagged OLF but has no ring model");
+
+  DirectionModels directions;
+  if (ver.get<long long>() >= 2) {
+    const json& jd = r.array(r.key(rs, "section", "direction_models"), "direction_models");
+    for (std::size_t i = 0; i < jd.size(); ++i) {
+      const std::string w = "direction_models[" + std::to_string(i) + "]";
+      int pq[2];
+      const char* names[2] = {"frame", "reference"};
+      for (int a = 0; a < 2; ++a) {
+        const json& fr = r.key(jd[i], w, names[a]);
+        if (!fr.is_number_integer() || fr.get<long long>() < 0 || fr.get<long long>() >= P)
+          r.fail(w + "." + names[a], "must name a frame 0.." + std::to_string(P - 1));
+        pq[a] = static_cast<int>(fr.get<long long>());
+      }
+      if (pq[0] == pq[1]) r.fail(w + ".reference", "must differ from the frame");
+      if (directions.count({pq[0], pq[1]}))
+        r.fail(w, "frames (" + std::to_string(pq[0]) + ", " + std::to_string(pq[1]) + ") have two direction models");
+      directions.emplace(std::make_pair(pq[0], pq[1]), direction_from_json(r, jd[i], w));
+    }
+  }
 
   std::vector<FrameDiagnostics> diag;
   if (rs.contains("diagnostics")) {
@@ -240,7 +298,8 @@ RingTPGMM ring_model_from_json(const std::string& text, const std::string& sourc
     }
   }
   try {
-    return RingTPGMM::from_parts(o, std::move(core), std::move(flags), std::move(rings), std::move(diag), std::move(votes));
+    return RingTPGMM::from_parts(o, std::move(core), std::move(flags), std::move(rings), std::move(diag), std::move(votes),
+                                std::move(directions));
   } catch (const InvalidInput& e) {
     r.fail("parts", e.what());
   }

@@ -36,6 +36,14 @@ OFPoint of_point_from_string(const std::string& s) {
   throw InvalidInput("of_point must be 'nearest-mean' or 'nearest-previous', got '" + s + "'");
 }
 
+std::string to_string(RingRule r) { return r == RingRule::Point ? "point" : "directed"; }
+
+RingRule ring_rule_from_string(const std::string& s) {
+  if (s == "point") return RingRule::Point;
+  if (s == "directed") return RingRule::Directed;
+  throw InvalidInput("ring_rule must be 'directed' or 'point', got '" + s + "'");
+}
+
 void RingTPGMMOptions::validate() const {
   tpgmm.validate();
   olf.validate();
@@ -77,6 +85,13 @@ SideVotes training_votes(const std::vector<Demonstration>& demos, const DataLayo
   return votes;
 }
 
+// True when frames p and q are apart in every demonstration (a direction between them exists).
+bool origins_apart(const std::vector<Demonstration>& demos, int p, int q) {
+  for (const Demonstration& d : demos)
+    if (!((d.frames[q].b().head<2>() - d.frames[p].b().head<2>()).norm() >= kDirectionMinDistance)) return false;
+  return true;
+}
+
 }  // namespace
 
 RingTPGMM& RingTPGMM::fit(const std::vector<Demonstration>& demos, const DataLayout& layout,
@@ -108,11 +123,19 @@ RingTPGMM& RingTPGMM::fit(const std::vector<Demonstration>& demos, const DataLay
   ro.n_components = options_.radius_components();
   if (layout.n_spatial() == 2)
     for (int p = 0; p < P; ++p) rings.emplace(p, RingModel::fit(demos, layout, p, ro));
+  // Likewise a direction model for every ordered pair of planar frames that are apart.
+  DirectionModels directions;
+  if (layout.n_spatial() == 2)
+    for (int p = 0; p < P; ++p)
+      for (int q = 0; q < P; ++q)
+        if (q != p && origins_apart(demos, p, q))
+          directions.emplace(std::make_pair(p, q), DirectionModel::fit(demos, layout, p, q, ro));
 
   model_ = std::move(model);
   olf_ = std::move(flags);
   diagnostics_ = std::move(diag);
   rings_ = std::move(rings);
+  directions_ = std::move(directions);
   votes_ = training_votes(demos, layout);
   prepare();
   return *this;
@@ -120,7 +143,7 @@ RingTPGMM& RingTPGMM::fit(const std::vector<Demonstration>& demos, const DataLay
 
 RingTPGMM RingTPGMM::from_parts(RingTPGMMOptions options, TPGMM model, std::vector<bool> olf_flags,
                                 std::map<int, RingModel> ring_models, std::vector<FrameDiagnostics> diagnostics,
-                                SideVotes votes) {
+                                SideVotes votes, DirectionModels directions) {
   RingTPGMM out(std::move(options));
   if (!model.fitted()) throw InvalidInput("RingTPGMM: the TP-GMM part is not fitted");
   const int P = model.n_frames();
@@ -143,8 +166,18 @@ RingTPGMM RingTPGMM::from_parts(RingTPGMMOptions options, TPGMM model, std::vect
   for (const auto& [pq, v] : votes)
     if (pq.first < 0 || pq.second >= P || pq.first >= pq.second || v.size() != model.time_grid().size())
       throw InvalidInput("RingTPGMM: side votes must be for frame pairs p < q of the model, one per training time");
+  for (const auto& [pq, d] : directions) {
+    if (pq.first < 0 || pq.first >= P || pq.second < 0 || pq.second >= P || pq.first == pq.second)
+      throw InvalidInput("RingTPGMM: a direction model names frames (" + std::to_string(pq.first) + ", " +
+                         std::to_string(pq.second) + "); both must exist and differ");
+    if (!d.fitted()) throw InvalidInput("RingTPGMM: the direction model of frames (" + std::to_string(pq.first) + ", " +
+                                        std::to_string(pq.second) + ") is empty");
+    if (model.layout().n_spatial() != 2)
+      throw InvalidInput("RingTPGMM: direction models need a planar layout");
+  }
   out.model_ = std::move(model);
   out.olf_ = std::move(olf_flags);
+  out.directions_ = std::move(directions);
   out.rings_ = std::move(ring_models);
   out.diagnostics_ = std::move(diagnostics);
   out.votes_ = std::move(votes);
@@ -179,6 +212,11 @@ void RingTPGMM::prepare() {
   for (const auto& [p, ring] : rings_) {
     auto& [mu, var] = grid_rings_[p];
     ring.predict(grid, mu, var);
+  }
+  grid_directions_.clear();
+  for (const auto& [pq, d] : directions_) {
+    auto& [mu, cov] = grid_directions_[pq];
+    d.predict(grid, mu, cov);
   }
 }
 

@@ -4,6 +4,7 @@
 #include <Eigen/LU>
 
 #include <cmath>
+#include <map>
 #include <string>
 
 #include "genlfd/errors.hpp"
@@ -11,6 +12,13 @@
 
 namespace genlfd {
 namespace {
+
+// One direction model of an OLF at the query times: the reference frame and the GMR outputs.
+struct DirectionInput {
+  int reference = 0;
+  const Eigen::MatrixXd* means = nullptr;  // (3 x T) r, c, s
+  const Eigen::MatrixXd* covs = nullptr;   // (9 x T)
+};
 
 struct StepInputs {
   int P = 0, O = 0, ox = 0, oy = 0;
@@ -24,7 +32,37 @@ struct StepInputs {
   OFPoint of_point = OFPoint::NearestMean;
   const SideVotes* votes = nullptr;
   std::vector<int> grid_index;  // nearest training time index of each query (majority vote)
+  RingRule ring_rule = RingRule::Point;
+  std::vector<std::vector<DirectionInput>> directions;  // per frame (OLF only, RingRule::Directed)
+  std::vector<double> scale;                            // per frame: sqrt(|det A_xy|)
 };
+
+// The directed ring of OLF p at step t (RingRule::Directed): the precision average of its
+// direction models' Gaussians over the other frames present apart from p. False when none is.
+bool directed_ring(const StepInputs& in, int p, Eigen::Index t, const Eigen::Vector2d& bp,
+                   const std::vector<Eigen::Vector2d>& origins, Eigen::Matrix2d& precision, Eigen::Vector2d& info) {
+  precision.setZero();
+  info.setZero();
+  int n = 0;
+  Eigen::Vector2d mean;
+  Eigen::Matrix2d cov;
+  for (const DirectionInput& d : in.directions[p]) {
+    const Eigen::Vector2d& bq = origins[d.reference];
+    if (!((bq - bp).norm() >= kDirectionMinDistance)) continue;  // no direction between them in this scene
+    directed_gaussian(DirectionModel::step(*d.means, *d.covs, t), bp, bq, in.scale[p], mean, cov);
+    cov.diagonal().array() += kDirectedCovarianceFloor;
+    const Eigen::Matrix2d pr = cov.inverse();  // 2 x 2 SPD (floored): the closed form is exact enough
+    precision += pr;
+    info += pr * mean;
+    ++n;
+  }
+  if (n == 0) return false;
+  // A geometric mean of the n Gaussians: every one carries the same radius, so a product would
+  // count it n times.
+  precision /= n;
+  info /= n;
+  return true;
+}
 
 int side_for(const StepInputs& in, int p, int q, Eigen::Index t) {
   if (in.rule == SideRule::LowerIndex) return p < q ? +1 : -1;
@@ -57,6 +95,9 @@ void ring_steps(const StepInputs& in, bool rings, Reproduction& out) {
   Mat lam(o, o), S(o, o), sig(o, o);
   Vec eta(o), mu(o);
   std::vector<Circle> circle(P);
+  std::vector<Eigen::Vector2d> origins(P);
+  Eigen::Matrix2d dir_prec;
+  Eigen::Vector2d dir_info;
   Eigen::Vector2d previous = Eigen::Vector2d::Zero();
   std::vector<RingPoint> cand;
   cand.reserve(P);
@@ -92,14 +133,44 @@ void ring_steps(const StepInputs& in, bool rings, Reproduction& out) {
       const Eigen::Vector2d plain(mu(in.ox), mu(in.oy));
       const bool hint_is_previous = in.rule == SideRule::NearestPrevious && t > 0;
       const Eigen::Vector2d hint = hint_is_previous ? previous : plain;
-      for (int p = 0; p < P; ++p)
-        if (in.olf[p]) circle[p] = Circle{Eigen::Vector2d(b[p](in.ox), b[p](in.oy)), in.ring_mu[p](t)};
+      for (int p = 0; p < P; ++p) {
+        origins[p] = Eigen::Vector2d(b[p](in.ox), b[p](in.oy));
+        if (in.olf[p]) circle[p] = Circle{origins[p], in.ring_mu[p](t)};
+      }
       lam.setZero();
       eta.setZero();
       for (int p = 0; p < P; ++p) {
         if (!in.olf[p]) {
           lam += prec[p];
           eta.noalias() += prec[p] * m[p];
+          continue;
+        }
+        if (in.ring_rule == RingRule::Directed && directed_ring(in, p, t, origins[p], origins, dir_prec, dir_info)) {
+          if (o == 2) {  // x-y only (element-wise: lam and eta are O-sized at compile time)
+            const int ix[2] = {in.ox, in.oy};
+            for (int i = 0; i < 2; ++i) {
+              eta(ix[i]) += dir_info(i);
+              for (int j = 0; j < 2; ++j) lam(ix[i], ix[j]) += dir_prec(i, j);
+            }
+            continue;
+          }
+          const Eigen::Matrix2d C = dir_prec.inverse();
+          const Eigen::Vector2d c = C * dir_info;
+          Vec mp = m[p];
+          mp(in.ox) = c.x();
+          mp(in.oy) = c.y();
+          S = world[p];
+          S.row(in.ox).setZero();
+          S.row(in.oy).setZero();
+          S.col(in.ox).setZero();
+          S.col(in.oy).setZero();
+          S(in.ox, in.ox) = C(0, 0);
+          S(in.ox, in.oy) = C(0, 1);
+          S(in.oy, in.ox) = C(1, 0);
+          S(in.oy, in.oy) = C(1, 1);
+          const Mat pr = precision(S, p, t);
+          lam += pr;
+          eta.noalias() += pr * mp;
           continue;
         }
         cand.clear();
@@ -163,6 +234,7 @@ Reproduction RingTPGMM::reproduce(const std::vector<Frame>& frames, const Eigen:
   in.O = O;
   const bool on_grid = t.size() == model_.time_grid().size() && t == model_.time_grid();
   std::vector<Eigen::MatrixXd> mus, covs, As(P);
+  std::map<std::pair<int, int>, std::pair<Eigen::MatrixXd, Eigen::MatrixXd>> dir_off_grid;
   std::vector<Eigen::VectorXd> bs(P);
   if (!on_grid) {
     mus.resize(P);
@@ -205,6 +277,24 @@ Reproduction RingTPGMM::reproduce(const std::vector<Frame>& frames, const Eigen:
       in.ring_mu[p] *= std::sqrt(s2);
       in.ring_var[p] *= s2;
     }
+    in.ring_rule = options_.ring_rule;
+    in.directions.assign(P, {});
+    in.scale.assign(P, 1.0);
+    if (in.ring_rule == RingRule::Directed)
+      for (const auto& [pq, d] : directions_) {
+        const int p = pq.first;
+        if (!olf_[p]) continue;
+        in.scale[p] = std::sqrt(std::abs(frames[p].A().topLeftCorner<2, 2>().determinant()));
+        const std::pair<Eigen::MatrixXd, Eigen::MatrixXd>* out;
+        if (on_grid) {
+          out = &grid_directions_.at(pq);
+        } else {
+          auto& slot = dir_off_grid[pq];
+          d.predict(t, slot.first, slot.second);
+          out = &slot;
+        }
+        in.directions[p].push_back(DirectionInput{pq.second, &out->first, &out->second});
+      }
     if (options_.side_rule == SideRule::MajorityVote) {
       const Eigen::RowVectorXd& grid = model_.time_grid();
       in.grid_index.resize(t.size());

@@ -19,16 +19,18 @@ from genlfd._params import Params, as_path
 from genlfd.errors import InvalidInput, NotFittedError
 from genlfd.tpgmm import TPGMM, _as_demonstrations
 
-__all__ = ["RingTPGMM", "RingModel", "SIDE_RULES", "OF_POINTS", "identify_olf"]
+__all__ = ["RingTPGMM", "RingModel", "DirectionModel", "SIDE_RULES", "OF_POINTS", "RING_RULES", "identify_olf"]
 
 SIDE_RULES = _genlfd.SIDE_RULES  # the core's choices (ring_tpgmm.hpp)
 OF_POINTS = _genlfd.OF_POINTS
+RING_RULES = _genlfd.RING_RULES
 _D, _R = _genlfd.TPGMM_DEFAULTS, _genlfd.RING_DEFAULTS  # the core's option defaults
-_LIVE = ("side_rule", "of_point")  # reproduction-time choices: applied to a fitted model at once
+_LIVE = ("side_rule", "of_point", "ring_rule")  # reproduction-time choices: applied to a fitted model at once
 
 _TPGMM_PARAMS = ("n_components", "reg", "tol", "min_iter", "max_iter", "init", "smoothing",
                  "smoothing_window", "smoothing_weight", "random_state")
-_RING_PARAMS = ("classify_smoothing", "eigen_ratio", "angle", "coverage", "side_rule", "ring_components", "of_point")
+_RING_PARAMS = ("classify_smoothing", "eigen_ratio", "angle", "coverage", "side_rule", "ring_components", "of_point",
+                "ring_rule")
 
 
 class RingModel(NamedTuple):
@@ -40,6 +42,25 @@ class RingModel(NamedTuple):
     means : ndarray, shape (K, 2)
         Rows (t seconds, r).
     covariances : ndarray, shape (K, 2, 2)
+    """
+
+    priors: np.ndarray
+    means: np.ndarray
+    covariances: np.ndarray
+
+
+class DirectionModel(NamedTuple):
+    """An OLF's GMM on (t, r, c, s) relative to a reference frame (ring_direction.hpp).
+
+    ``r`` is the local radius as in :class:`RingModel`; ``(c, s)`` the unit direction of the path
+    point seen from the OLF, in the world basis (towards the reference frame, its left normal).
+
+    Attributes
+    ----------
+    priors : ndarray, shape (K,)
+    means : ndarray, shape (K, 4)
+        Rows (t seconds, r, c, s).
+    covariances : ndarray, shape (K, 4, 4)
     """
 
     priors: np.ndarray
@@ -80,6 +101,13 @@ class RingTPGMM(Params):
         previous step (the OF's mean at the first step; needs ascending ``t``), or the one nearest
         the OF's regressed mean (GENLFD.md 7.1 as written). Either way the OF's own Gaussian
         enters the product; the first measured better on every metric (docs/rings.md).
+        Used by ``ring_rule="point"`` (and by an OLF with no usable direction model).
+    ring_rule : {"directed", "point"}, default "directed"
+        How an OLF's ring becomes one Gaussian per step: from its direction models (radius and
+        direction relative to each other frame, regressed together: a full position per step),
+        or GENLFD.md 7's point on the ring chosen against the other frames (``side_rule``,
+        ``of_point``). "directed" is the default: measured closer to the ground truth than both
+        "point" and the plain product (docs/rings.md).
 
     Attributes
     ----------
@@ -95,6 +123,9 @@ class RingTPGMM(Params):
         zero C_t), "covers_all", "narrow", "aligned", "oriented"}, ...]}`` per frame.
     ring_models_ : dict of int -> RingModel
         Radius model of every planar frame (OLF or not, so flags can be overridden).
+    direction_models_ : dict of (int, int) -> DirectionModel
+        Direction model of every ordered pair (frame, reference) of planar frames whose origins
+        never coincide in training.
     """
 
     _PARAMS = _TPGMM_PARAMS + _RING_PARAMS
@@ -106,7 +137,8 @@ class RingTPGMM(Params):
                  smoothing_weight: float = _D["smoothing_weight"], random_state: Optional[int] = _D["random_state"],
                  classify_smoothing: bool = _R["classify_smoothing"], eigen_ratio: float = _R["eigen_ratio"],
                  angle: float = _R["angle"], coverage: float = _R["coverage"], side_rule: str = _R["side_rule"],
-                 ring_components: Optional[int] = None, of_point: str = _R["of_point"]):
+                 ring_components: Optional[int] = None, of_point: str = _R["of_point"],
+                 ring_rule: str = _R["ring_rule"]):
         self.n_components = n_components
         self.reg = reg
         self.tol = tol
@@ -124,10 +156,11 @@ class RingTPGMM(Params):
         self.side_rule = side_rule
         self.ring_components = ring_components
         self.of_point = of_point
+        self.ring_rule = ring_rule
         self._core = None
 
     def set_params(self, **params) -> "RingTPGMM":
-        """Set hyper-parameters; ``side_rule`` and ``of_point`` also apply to a fitted model at once."""
+        """Set hyper-parameters; ``side_rule``, ``of_point`` and ``ring_rule`` also apply to a fitted model at once."""
         for k, v in params.items():
             if k in _LIVE and self._core is not None:
                 self._check_choice(k, v)
@@ -141,7 +174,7 @@ class RingTPGMM(Params):
 
     @staticmethod
     def _check_choice(name: str, value) -> None:
-        allowed = SIDE_RULES if name == "side_rule" else OF_POINTS
+        allowed = {"side_rule": SIDE_RULES, "of_point": OF_POINTS, "ring_rule": RING_RULES}[name]
         if value not in allowed:
             raise InvalidInput(f"{name}: expected one of {allowed}, got {value!r}")
 
@@ -157,6 +190,7 @@ class RingTPGMM(Params):
         opts["classify_smoothing"] = bool(self.classify_smoothing)
         opts["side_rule"] = self.side_rule
         opts["of_point"] = self.of_point
+        opts["ring_rule"] = self.ring_rule
         rc = self.ring_components
         if rc is not None and (isinstance(rc, bool) or not isinstance(rc, (int, np.integer)) or rc < 1):
             raise InvalidInput(f"ring_components: expected None or an integer >= 1, got {rc!r}")
@@ -204,6 +238,8 @@ class RingTPGMM(Params):
         self.olf_flags_ = np.array(core.olf_flags, dtype=bool)
         self.olf_diagnostics_ = core.diagnostics
         self.ring_models_ = {int(p): RingModel(*arrs) for p, arrs in core.ring_models.items()}
+        self.direction_models_ = {(int(p), int(q)): DirectionModel(*arrs)
+                                  for (p, q), arrs in core.direction_models.items()}
 
     def _fitted(self, what: str):
         if self._core is None:
@@ -247,16 +283,23 @@ class RingTPGMM(Params):
     # --- assembling and files ----------------------------------------------------------------
     @classmethod
     def from_parts(cls, tpgmm: TPGMM, olf_flags: Sequence[bool], ring_models: Mapping[int, RingModel],
-                   **params) -> "RingTPGMM":
-        """A model from a fitted TPGMM, per-frame flags and radius models (tests, hand-made models).
+                   direction_models: Optional[Mapping[tuple, DirectionModel]] = None, **params) -> "RingTPGMM":
+        """A model from a fitted TPGMM, per-frame flags, radius and direction models (tests, hand-made models).
 
-        Every frame flagged OLF needs a ring model; ``params`` are the hyper-parameters.
+        Every frame flagged OLF needs a ring model; ``direction_models`` maps (frame, reference)
+        to a :class:`DirectionModel` (an OLF without any reproduces by the point rule);
+        ``params`` are the hyper-parameters.
         """
         self = cls(**{k: v for k, v in tpgmm.get_params().items() if k in _TPGMM_PARAMS}, **params)
         model = tpgmm._fitted("RingTPGMM.from_parts")
         rings = {int(p): tuple(np.asarray(a, dtype=float) for a in rm) for p, rm in ring_models.items()}
+        dirs = {}
+        for key, dm in (direction_models or {}).items():
+            if not (isinstance(key, tuple) and len(key) == 2):
+                raise InvalidInput(f"direction_models: keys must be (frame, reference) pairs, got {key!r}")
+            dirs[(int(key[0]), int(key[1]))] = tuple(np.asarray(a, dtype=float) for a in dm)
         core = _genlfd.RingTPGMMCore.from_parts(model, olf_flags=[bool(f) for f in olf_flags], ring_models=rings,
-                                                **self._ring_options())
+                                                direction_models=dirs, **self._ring_options())
         self._set_core(core)
         return self
 
@@ -284,6 +327,7 @@ class RingTPGMM(Params):
         self.coverage = section["olf_options"]["coverage"]
         self.side_rule = section["side_rule"]
         self.of_point = section.get("of_point", "nearest-mean")
+        self.ring_rule = section.get("ring_rule", "point")  # version 1 files predate directed rings
         self.ring_components = section["ring_components"] or None
         self._set_core(core)
         return self

@@ -27,6 +27,7 @@ genlfd_add_test(test_ring_geometry test_ring_geometry.cpp)
 genlfd_add_test(test_olf test_olf.cpp)
 genlfd_add_test(test_anchor test_anchor.cpp)
 genlfd_add_test(test_ring_tpgmm test_ring_tpgmm.cpp)
+target_link_libraries(test_ring_tpgmm PRIVATE nlohmann_json::nlohmann_json)  # edits model files by key
 # core (TP-GMM / TP-GMR / model files)
 genlfd_add_test(test_core test_gaussian.cpp test_gmr.cpp test_tpgmm.cpp test_model_io.cpp test_pose.cpp)
 find_package(nlohmann_json 3.2 REQUIRED)

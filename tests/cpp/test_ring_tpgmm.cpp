@@ -2,7 +2,9 @@
 #include "genlfd/errors.hpp"
 #include "genlfd/ring_tpgmm.hpp"
 
+#include <Eigen/Geometry>
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <limits>
@@ -225,4 +227,155 @@ TEST_CASE("of_point: the ring point nearest the OF mean, or nearest the previous
   CHECK(to_string(OFPoint::NearestMean) == "nearest-mean");
   CHECK(of_point_from_string("nearest-previous") == OFPoint::NearestPrevious);
   CHECK_THROWS_AS(of_point_from_string("nearest"), InvalidInput);
+}
+
+namespace {
+// One component on (t, r, c, s), t ~ N(1, 1): radius R, c = 1 and s = k (t - 1) in the mean, so
+// the mean direction (1, k (t - 1)) is longer than 1 and is clipped back to the unit circle: the
+// direction at t is at angle atan(k (t - 1)) from the line towards the reference frame.
+DirectionModel arc_direction(double R, double k, double tiny) {
+  GMM g;
+  g.priors = Eigen::VectorXd::Ones(1);
+  g.means = Eigen::MatrixXd(4, 1);
+  g.means << 1.0, R, 1.0, 0.0;
+  Eigen::Matrix4d c = Eigen::Matrix4d::Zero();
+  c(0, 0) = 1.0;
+  c(1, 1) = tiny;
+  c(2, 2) = tiny;
+  c(0, 3) = c(3, 0) = k;     // Sigma_st / Sigma_tt = k
+  c(3, 3) = k * k + tiny;    // conditional variance of s: tiny
+  g.covariances = c;
+  return DirectionModel(g);
+}
+}  // namespace
+
+TEST_CASE("directed ring: the reproduction of a hand-built case follows a known arc", "[rings][directed]") {
+  // OLF frame 0 at b, OF frame 1 one metre away along u = (0.6, 0.8). The OF's Gaussian has
+  // covariance I (1 m^2) and the directed ring ~1e-10 m^2, so the product is the directed mean to
+  // ~1e-10 m: b + R (cos(th) u + sin(th) u_perp), th = atan(k (t - 1)).
+  const double R = 0.3, k = 1.0;
+  const Vector2d b(0.2, 0.1), u(0.6, 0.8), v(-0.8, 0.6);
+  const Eigen::RowVectorXd grid = Eigen::RowVectorXd::LinSpaced(21, 0.0, 2.0);
+  TPGMMOptions o;
+  o.n_components = 1;
+  Eigen::MatrixXd means(3, 2), covs(3, 6);
+  means.col(0) << 1.0, 0.1, 0.0;  // the OLF's own plain Gaussian: replaced by the ring
+  means.col(1) << 1.0, -0.5, 0.0;  // the OF's mean, half a metre before it along its x axis
+  covs.middleCols(0, 3) = Eigen::Matrix3d::Identity();
+  covs.middleCols(3, 3) = Eigen::Matrix3d::Identity();
+  const TPGMM tp = TPGMM::from_parameters(DataLayout::planar(), o, 2, Eigen::VectorXd::Ones(1), means, covs, grid);
+  RingTPGMMOptions opt;
+  opt.tpgmm.n_components = 1;
+  CHECK(opt.ring_rule == RingRule::Directed);  // the default (docs/rings.md)
+  DirectionModels dirs;
+  dirs.emplace(std::make_pair(0, 1), arc_direction(R, k, 1e-10));
+  const std::map<int, RingModel> r{{0, ring(R, 1e-10)}};
+  const RingTPGMM directed = RingTPGMM::from_parts(opt, tp, {true, false}, r, {}, {}, dirs);
+  const std::vector<Frame> scene{Frame::planar(b.x(), b.y()), Frame::planar(b.x() + u.x(), b.y() + u.y(), std::atan2(u.y(), u.x()))};
+  const Reproduction a = directed.reproduce(scene, grid);
+  for (int t = 0; t < grid.size(); ++t) {
+    const double th = std::atan(k * (grid(t) - 1.0));
+    const Vector2d expected = b + R * (std::cos(th) * u + std::sin(th) * v);
+    CHECK((at(a, t) - expected).norm() < 1e-8);
+  }
+  // Off the training grid (the direction model is regressed at the query times).
+  const Eigen::RowVectorXd half = Eigen::RowVectorXd::Constant(1, 1.5);
+  const double th = std::atan(0.5 * k);
+  CHECK((at(directed.reproduce(scene, half), 0) - (b + R * (std::cos(th) * u + std::sin(th) * v))).norm() < 1e-8);
+  // Rotating the whole scene about the OLF rotates the arc with it.
+  const double alpha = 2.0;
+  const Eigen::Rotation2Dd rot(alpha);
+  const Vector2d ur = rot * u;
+  const std::vector<Frame> turned{Frame::planar(b.x(), b.y(), 0.7),
+                                  Frame::planar(b.x() + ur.x(), b.y() + ur.y(), std::atan2(ur.y(), ur.x()))};
+  const Reproduction c = directed.reproduce(turned, grid);
+  for (int t = 0; t < grid.size(); ++t) CHECK((at(c, t) - (b + rot * (at(a, t) - b))).norm() < 1e-8);
+  // The point rule on the same ring knows only the distance: the path stays on one ray from the
+  // OLF (towards the OF's mean at the first step) instead of sweeping the 90-degree arc.
+  opt.ring_rule = RingRule::Point;
+  const Reproduction p = RingTPGMM::from_parts(opt, tp, {true, false}, r, {}, {}, dirs).reproduce(scene, grid);
+  const Vector2d ray = (at(p, 0) - b).normalized();
+  for (int t = 0; t < grid.size(); ++t) CHECK(std::abs((at(p, t) - b).normalized().dot(ray) - 1.0) < 1e-9);
+  CHECK((at(a, 0) - b).normalized().dot((at(a, 20) - b).normalized()) == Approx(0.0).margin(1e-8));
+  CHECK(ring_rule_from_string("point") == RingRule::Point);
+  CHECK(to_string(RingRule::Directed) == "directed");
+  CHECK_THROWS_AS(ring_rule_from_string("arc"), InvalidInput);
+}
+
+TEST_CASE("directed ring Gaussian: moments of a ring with a known or a uniform direction", "[rings][directed]") {
+  DirectionStep s;
+  s.radius = 0.5;
+  s.radius_var = 0.01;
+  const Vector2d b(1, 2), q(1, 4);  // towards +y: u = (0, 1), u_perp = (-1, 0)
+  Vector2d mean;
+  Eigen::Matrix2d cov;
+  // Directions uniform round the frame: E[e] = 0, E[e e^T] = I / 2, so the mean is the frame and
+  // the covariance E[r^2] / 2 I = (0.25 + 0.01) / 2 I, whatever the scale of the frame (s = 2: x4).
+  s.direction.setZero();
+  s.direction_cov = 0.5 * Eigen::Matrix2d::Identity();
+  directed_gaussian(s, b, q, 2.0, mean, cov);
+  CHECK((mean - b).norm() < 1e-15);
+  CHECK((cov - 4 * 0.13 * Eigen::Matrix2d::Identity()).norm() < 1e-12);
+  // One known direction (c, s) = (0.6, 0.8) relative to u: the point b + r (0.6 u + 0.8 u_perp)
+  // = b + 0.5 (-0.8, 0.6); radial variance sigma_r^2 along it, nothing across.
+  s.direction = Vector2d(0.6, 0.8);
+  s.direction_cov.setZero();
+  directed_gaussian(s, b, q, 1.0, mean, cov);
+  const Vector2d radial(-0.8, 0.6);
+  CHECK((mean - (b + 0.5 * radial)).norm() < 1e-15);
+  CHECK((cov - 0.01 * radial * radial.transpose()).norm() < 1e-15);
+  CHECK_THROWS_AS(directed_gaussian(s, b, b, 1.0, mean, cov), InvalidInput);
+  CHECK_THROWS_AS(directed_gaussian(s, b, q, 0.0, mean, cov), InvalidInput);
+}
+
+TEST_CASE("directed ring models: round trip, version 1 files and bad parts", "[rings][directed]") {
+  const Eigen::RowVectorXd grid = Eigen::RowVectorXd::LinSpaced(11, 0.0, 2.0);
+  TPGMMOptions o;
+  o.n_components = 1;
+  Eigen::MatrixXd means(3, 2), covs(3, 6);
+  means.col(0) << 1.0, 0.1, 0.0;
+  means.col(1) << 1.0, -0.5, 0.0;
+  covs.middleCols(0, 3) = Eigen::Matrix3d::Identity();
+  covs.middleCols(3, 3) = Eigen::Matrix3d::Identity();
+  const TPGMM tp = TPGMM::from_parameters(DataLayout::planar(), o, 2, Eigen::VectorXd::Ones(1), means, covs, grid);
+  RingTPGMMOptions opt;
+  opt.tpgmm.n_components = 1;
+  DirectionModels dirs;
+  dirs.emplace(std::make_pair(0, 1), arc_direction(0.3, 1.0, 1e-6));
+  const RingTPGMM m = RingTPGMM::from_parts(opt, tp, {true, false}, {{0, ring(0.3, 1e-6)}}, {}, {}, dirs);
+  const std::vector<Frame> scene{Frame::planar(0, 0), Frame::planar(1, 0)};
+  const std::string text = ring_model_to_json(m);
+  const RingTPGMM back = ring_model_from_json(text, "test");
+  CHECK(back.options().ring_rule == RingRule::Directed);
+  CHECK(back.direction_models().size() == 1);
+  CHECK((m.reproduce(scene).means - back.reproduce(scene).means).norm() < 1e-12);
+
+  // A version 1 file (before directed rings) loads with the point rule and reproduces as then.
+  nlohmann::json j = nlohmann::json::parse(text);
+  j["rings"]["version"] = 1;
+  j["rings"].erase("ring_rule");
+  j["rings"].erase("direction_models");
+  const RingTPGMM old = ring_model_from_json(j.dump(), "v1");
+  CHECK(old.options().ring_rule == RingRule::Point);
+  RingTPGMMOptions point = opt;
+  point.ring_rule = RingRule::Point;
+  const RingTPGMM as_point = RingTPGMM::from_parts(point, tp, {true, false}, {{0, ring(0.3, 1e-6)}});
+  CHECK((old.reproduce(scene).means - as_point.reproduce(scene).means).norm() == 0.0);
+
+  // Version 2 needs both keys; direction models are validated like ring models.
+  nlohmann::json bad = nlohmann::json::parse(text);
+  bad["rings"].erase("direction_models");
+  CHECK_THROWS_AS(ring_model_from_json(bad.dump(), "bad"), ModelFormatError);
+  bad = nlohmann::json::parse(text);
+  bad["rings"]["direction_models"][0]["means"][0][1] = -0.2;
+  CHECK_THROWS_AS(ring_model_from_json(bad.dump(), "bad"), ModelFormatError);
+  bad = nlohmann::json::parse(text);
+  bad["rings"]["direction_models"][0]["reference"] = 0;
+  CHECK_THROWS_AS(ring_model_from_json(bad.dump(), "bad"), ModelFormatError);
+  bad = nlohmann::json::parse(text);
+  bad["rings"]["ring_rule"] = "arc";
+  CHECK_THROWS_AS(ring_model_from_json(bad.dump(), "bad"), ModelFormatError);
+  DirectionModels self;
+  self.emplace(std::make_pair(0, 0), arc_direction(0.3, 1.0, 1e-6));
+  CHECK_THROWS_AS(RingTPGMM::from_parts(opt, tp, {true, false}, {{0, ring(0.3, 1e-6)}}, {}, {}, self), InvalidInput);
 }

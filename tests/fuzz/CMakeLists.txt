@@ -8,7 +8,7 @@
 # steers by. Everywhere else it would only slow the C++ tests that share these libraries (every
 # comparison becomes a call) without telling the fuzzer anything about the file formats.
 set(_loader_sources model_io.cpp ring_model_io.cpp vision/task_model_io.cpp vision/task_model.cpp tpgmm.cpp
-    ring_model.cpp ring_tpgmm.cpp layout.cpp gmm.cpp gaussian.cpp camera.cpp)
+    ring_model.cpp ring_direction.cpp ring_tpgmm.cpp layout.cpp gmm.cpp gaussian.cpp camera.cpp)
 list(TRANSFORM _loader_sources PREPEND ${PROJECT_SOURCE_DIR}/cpp/src/)  # relative names would be read from tests/fuzz
 set_source_files_properties(${_loader_sources} DIRECTORY ${PROJECT_SOURCE_DIR}
                             PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)

@@ -98,6 +98,52 @@ def np_ring_tpgmr(model, frames, t, side_rule="nearest-plain", of_point="nearest
     return ref.gaussian_product(new_mu, new_cov)
 
 
+def np_directed_tpgmr(model, frames, t):
+    """ring_rule "directed", written from docs/rings.md: per OLF p and other frame q, the moments of
+    x - b_p = s r B e (B: towards q and its left normal; r, e regressed over t, r independent of e),
+    averaged over q in precision; the OLF's x-y Gaussian replaced by that, cross terms dropped."""
+    tp = model.tpgmm_
+    layout = tp.layout_
+    D = layout.n_dims
+    out = [i for i in range(D) if i != layout.time_index]
+    ox, oy = [out.index(i) for i in layout.spatial_indices]
+    mus, covs = [], []
+    for p, f in enumerate(frames):
+        A_full, b_full = ref.embed_frame(np.asarray(f.A), np.asarray(f.b), D, layout.spatial_indices)
+        A_o, b_o = A_full[np.ix_(out, out)], b_full[out]
+        mu, S = ref.gmr(tp.priors_, tp.means_[p], tp.covariances_[p], t, layout.time_index)
+        mus.append(mu @ A_o.T + b_o)
+        covs.append(A_o @ S @ A_o.T)
+    mus, covs = np.stack(mus), np.stack(covs)
+    for p in np.flatnonzero(model.olf_flags_):
+        bp, s = np.asarray(frames[p].b)[:2], np.sqrt(abs(np.linalg.det(np.asarray(frames[p].A))))
+        lam, eta = np.zeros((len(t), 2, 2)), np.zeros((len(t), 2))
+        n = 0
+        for (pp, q), dm in model.direction_models_.items():
+            if pp != p:
+                continue
+            w = np.asarray(frames[q].b)[:2] - bp
+            u = w / np.linalg.norm(w)
+            B = np.column_stack([u, [-u[1], u[0]]])
+            m, C = ref.gmr(dm.priors, dm.means, dm.covariances, t, 0)
+            r, vr = s * np.maximum(m[:, 0], 0), s * s * np.maximum(C[:, 0, 0], 0)
+            e = m[:, 1:] / np.maximum(1.0, np.linalg.norm(m[:, 1:], axis=1))[:, None]
+            mean = bp + r[:, None] * (e @ B.T)
+            local = (vr + r * r)[:, None, None] * C[:, 1:, 1:] + vr[:, None, None] * np.einsum("ti,tj->tij", e, e)
+            cov = B @ local @ B.T + 1e-12 * np.eye(2)
+            prec = np.linalg.inv(cov)
+            lam += prec
+            eta += np.einsum("tij,tj->ti", prec, mean)
+            n += 1
+        assert n > 0
+        C = np.linalg.inv(lam / n)
+        mus[p][:, [ox, oy]] = np.einsum("tij,tj->ti", C, eta / n)
+        covs[p][:, [ox, oy], :] = 0
+        covs[p][:, :, [ox, oy]] = 0
+        covs[p][np.ix_(range(len(t)), [ox, oy], [ox, oy])] = C
+    return ref.gaussian_product(mus, covs)
+
+
 @pytest.fixture(scope="module")
 def fitted():
     models = {}
@@ -126,7 +172,7 @@ def test_ring_tpgmr_matches_numpy_in_new_scenes_and_on_demos(fitted, key, rules)
     task, model = fitted[key]
     assert model.olf_flags_[1]
     assert (model.side_rule, model.of_point) == ("nearest-previous", "nearest-previous")  # the defaults
-    model.set_params(side_rule=rules[0], of_point=rules[1])
+    model.set_params(side_rule=rules[0], of_point=rules[1], ring_rule="point")
     rng = np.random.default_rng(3)
     scenes = [task.sample_scene(rng)[0] for _ in range(3)] + [d.frames for d in task.demonstrations[:2]]
     for frames in scenes:
@@ -134,7 +180,67 @@ def test_ring_tpgmr_matches_numpy_in_new_scenes_and_on_demos(fitted, key, rules)
         np_mean, np_cov = np_ring_tpgmr(model, frames, model.time_grid_, *rules)
         np.testing.assert_allclose(mean, np_mean, atol=1e-8, rtol=0)
         np.testing.assert_allclose(cov, np_cov, atol=1e-10, rtol=1e-6)
-    model.set_params(side_rule="nearest-previous", of_point="nearest-previous")
+    model.set_params(side_rule="nearest-previous", of_point="nearest-previous", ring_rule="directed")
+
+
+@pytest.mark.parametrize("key", [("OF-OLF", False), ("OLF-OLF", False), ("OLF-OLF", True)])
+def test_directed_rings_match_numpy_in_new_scenes_on_and_off_the_grid(fitted, key):
+    task, model = fitted[key]
+    assert model.ring_rule == "directed"  # the default
+    assert set(model.direction_models_) == {(0, 1), (1, 0)}
+    rng = np.random.default_rng(3)
+    scenes = [task.sample_scene(rng)[0] for _ in range(3)] + [d.frames for d in task.demonstrations[:2]]
+    off_grid = np.linspace(0.05, 1.95, 37)
+    for frames in scenes:
+        for t in (None, off_grid):
+            mean, cov = model.reproduce(frames, t)
+            tt = model.time_grid_ if t is None else t
+            np_mean, np_cov = np_directed_tpgmr(model, frames, tt)
+            np.testing.assert_allclose(mean, np_mean, atol=1e-8, rtol=0)
+            np.testing.assert_allclose(cov, np_cov, atol=1e-10, rtol=1e-6)
+
+
+def test_fitted_directed_ring_follows_a_demonstrated_arc_the_point_rule_does_not():
+    # Every demonstration goes a quarter circle of radius 0.3 round OLF frame 1, starting on the
+    # line to frame 0 and ending 90 degrees to its left, in scenes rotated at random (frame 1's axes
+    # at random too: it carries no orientation). A ring knows the distance 0.3 only; the direction
+    # model also knows the angle from the line to frame 0, which every demonstration repeats.
+    rng = np.random.default_rng(7)
+    T, R = 100, 0.3
+    t = 2.0 * np.arange(1, T + 1) / T
+    theta = 0.5 * np.pi * (t - t[0]) / (t[-1] - t[0])
+    demos, arcs = [], []
+    for _ in range(5):
+        b1 = rng.uniform(-0.1, 0.1, 2)
+        phi = rng.uniform(-np.pi, np.pi)
+        u = np.array([np.cos(phi), np.sin(phi)])
+        b0 = b1 + 0.8 * u
+        arc = b1 + R * (np.cos(theta)[:, None] * u + np.sin(theta)[:, None] * np.array([-u[1], u[0]]))
+        path = np.column_stack([t, arc + rng.normal(0, 0.002, arc.shape)])
+        frames = [genlfd.Frame(np.eye(2), b0), genlfd.Frame(_rot(rng.uniform(-np.pi, np.pi)), b1)]
+        demos.append(genlfd.Demonstration(path, frames))
+    model = genlfd.RingTPGMM(4, random_state=0).fit(demos, olf_override={0: False, 1: True})
+    # A new scene: frame 0 to the south-west of frame 1.
+    b1, u = np.array([0.3, -0.2]), np.array([-np.sqrt(0.5), -np.sqrt(0.5)])
+    scene = [genlfd.Frame(np.eye(2), b1 + 0.8 * u), genlfd.Frame(np.eye(2), b1)]
+    truth = b1 + R * (np.cos(theta)[:, None] * u + np.sin(theta)[:, None] * np.array([-u[1], u[0]]))
+    directed = model.reproduce(scene)[0][:, :2]
+    model.set_params(ring_rule="point")
+    point = model.reproduce(scene)[0][:, :2]
+    model.set_params(ring_rule="directed")
+    err_d = np.linalg.norm(directed - truth, axis=1)
+    err_p = np.linalg.norm(point - truth, axis=1)
+    # Tolerance: a 1 cm band round a 30 cm arc (demonstration noise 2 mm; GMR's piecewise-linear
+    # regression of the direction cuts the arc's chords by at most R (1 - cos(pi / 16)) = 6 mm).
+    assert np.max(err_d) < 0.01, np.max(err_d)
+    assert np.linalg.norm(directed[-1] - truth[-1]) < 0.01
+    # The point rule gets the radius but not the angle: it misses the arc's end by far more.
+    assert np.linalg.norm(point[-1] - truth[-1]) > 0.1
+    assert np.max(err_p) > 10 * np.max(err_d)
+
+
+def _rot(a):
+    return np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
 
 
 def test_rings_off_is_the_plain_tpgmr(fitted):
@@ -191,12 +297,18 @@ def test_ring_radius_and_density(fitted):
 def test_side_rules_are_selectable(fitted):
     task, model = fitted[("OLF-OLF", False)]
     frames = task.sample_scene(np.random.default_rng(9))[0]
+    model.set_params(ring_rule="point")  # the side rules choose the point rule's ring point
     base = model.reproduce(frames)[0]
     for rule in ("lower-index", "majority-vote"):
         model.set_params(side_rule=rule)
         assert np.all(np.isfinite(model.reproduce(frames)[0]))
     model.set_params(side_rule="nearest-previous")
     np.testing.assert_array_equal(model.reproduce(frames)[0], base)
+    model.set_params(ring_rule="directed")
+    assert np.max(np.abs(model.reproduce(frames)[0] - base)) > 1e-3
+    with pytest.raises(genlfd.InvalidInput, match="ring_rule"):
+        model.set_params(ring_rule="arc")
+    assert model.ring_rule == "directed"
     with pytest.raises(genlfd.InvalidInput):
         genlfd.RingTPGMM(side_rule="coin-flip").fit(task.demonstrations, task.layout)
     with pytest.raises(genlfd.InvalidInput, match="of_point"):
@@ -211,9 +323,10 @@ def test_of_point_changes_the_ofolf_path_and_follows_the_previous_step(fitted):
     # product's pull the path moves along the ray through the frame; nearest-mean does not.
     task, model = fitted[("OF-OLF", False)]
     frames = task.sample_scene(np.random.default_rng(4))[0]
+    model.set_params(ring_rule="point")  # of_point chooses the point rule's ring point
     follow = model.reproduce(frames)[0]
     model.set_params(of_point="nearest-mean")
     mean = model.reproduce(frames)[0]
-    model.set_params(of_point="nearest-previous")
+    model.set_params(of_point="nearest-previous", ring_rule="directed")
     assert np.max(np.linalg.norm(follow[:, :2] - mean[:, :2], axis=1)) > 1e-3
     np.testing.assert_array_equal(follow[0], mean[0])  # the first step has no previous step

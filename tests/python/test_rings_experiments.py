@@ -31,10 +31,15 @@ def test_ring_vs_plain_contract(capsys):
     assert set(out["tasks"]) == {"OF-OF", "OF-OLF", "OLF-OLF"}
     for task in out["tasks"].values():
         for method in ("ring", "plain"):
-            assert {"reachability_pct", "smoothness", "efficiency"} <= set(task[method])
+            assert {"reachability_pct", "smoothness", "efficiency", "d_total", "turns"} <= set(task[method])
             assert 0.0 <= task[method]["reachability_pct"] <= 100.0
             assert 0.0 < task[method]["efficiency"] <= 1.0
     assert out["tasks"]["OF-OF"]["identical"]  # no OLF in OF-OF at seed 0
+    assert {"point rule", "point rule, true flags"} <= set(out["tasks"]["OF-OLF"]["alternatives"])
+    for variant in ("OF-OLF", "OLF-OLF"):  # issue 9 item 3's goal is judged from the same numbers
+        r, p = out["tasks"][variant]["ring"], out["tasks"][variant]["plain"]
+        name = f"rings as close as plain with no more sharp turns on {variant}"
+        assert out["goals"][name] == (r["d_total"] <= p["d_total"] and r["turns"] <= p["turns"])
     json.dumps(out, allow_nan=False)
     text = capsys.readouterr().out
     assert "thesis" in text and "d_total mm" in text  # tables in millimetres; the JSON keeps metres

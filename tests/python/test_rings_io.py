@@ -30,22 +30,46 @@ def test_round_trip_reproduces_identically(model, tmp_path):
     # The file is a core TP-GMM file with a versioned section: the plain model loads from it.
     plain = genlfd.TPGMM.load(path)
     np.testing.assert_allclose(plain.reproduce(frames)[0], m.reproduce(frames, rings=False)[0], atol=1e-12)
-    assert json.loads(path.read_text())["rings"]["version"] == 1
+    assert json.loads(path.read_text())["rings"]["version"] == 2
+    assert back.ring_rule == "directed" and set(back.direction_models_) == set(m.direction_models_)
+
+
+def test_version_1_files_reproduce_by_the_point_rule(model, tmp_path):
+    # Files written before directed rings had neither ring_rule nor direction models.
+    task, m = model
+
+    def to_v1(r):
+        r.update(version=1)
+        r.pop("ring_rule")
+        r.pop("direction_models")
+
+    old = genlfd.RingTPGMM.load(_tampered(tmp_path, m, to_v1))
+    assert old.ring_rule == "point" and old.direction_models_ == {}
+    frames = task.sample_scene(np.random.default_rng(2))[0]
+    m.set_params(ring_rule="point")
+    try:
+        np.testing.assert_array_equal(old.reproduce(frames)[0], m.reproduce(frames)[0])
+    finally:
+        m.set_params(ring_rule="directed")
 
 
 def test_files_without_of_point_reproduce_as_written_then(model, tmp_path):
     # Files written before of_point existed used the ring point nearest the OF's mean.
+    # (of_point only matters to the point rule: the comparison is made with it.)
     task, m = model
     assert json.loads(m._core.to_json())["rings"]["of_point"] == "nearest-previous"
-    old = genlfd.RingTPGMM.load(_tampered(tmp_path, m, lambda r: r.pop("of_point")))
+    old = genlfd.RingTPGMM.load(_tampered(tmp_path, m, lambda r: (r.pop("of_point"), r.update(ring_rule="point"))))
     assert old.of_point == "nearest-mean"
     frames = task.sample_scene(np.random.default_rng(2))[0]
-    m.set_params(of_point="nearest-mean")
+    m.set_params(of_point="nearest-mean", ring_rule="point")
     try:
         np.testing.assert_array_equal(old.reproduce(frames)[0], m.reproduce(frames)[0])
     finally:
         m.set_params(of_point="nearest-previous")
-    assert np.max(np.abs(old.reproduce(frames)[0] - m.reproduce(frames)[0])) > 1e-6
+    try:
+        assert np.max(np.abs(old.reproduce(frames)[0] - m.reproduce(frames)[0])) > 1e-6
+    finally:
+        m.set_params(ring_rule="directed")
 
 
 def _tampered(tmp_path, m, edit):
@@ -68,6 +92,11 @@ def _tampered(tmp_path, m, edit):
         (lambda r: r.update(of_point="nearest-ghost"), "of_point"),
         (lambda r: r.update(of_point=3), "of_point"),
         (lambda r: r["ring_models"][0].update(frame=7), "frame"),
+        (lambda r: r.update(ring_rule="arc"), "ring_rule"),
+        (lambda r: r.pop("direction_models"), "direction_models"),
+        (lambda r: r["direction_models"][0]["means"][0].__setitem__(1, -0.2), "negative or NaN"),
+        (lambda r: r["direction_models"][0].update(reference=r["direction_models"][0]["frame"]), "differ"),
+        (lambda r: r["direction_models"][0]["means"][0].pop(), "entries"),
     ],
 )
 def test_invalid_files_are_model_format_errors(model, tmp_path, edit, match):

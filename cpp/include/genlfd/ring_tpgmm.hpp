@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "genlfd/olf.hpp"
+#include "genlfd/ring_direction.hpp"
 #include "genlfd/ring_geometry.hpp"
 #include "genlfd/ring_model.hpp"
 #include "genlfd/tpgmm.hpp"
@@ -52,12 +53,34 @@ enum class OFPoint {
 std::string to_string(OFPoint r);  ///< "nearest-mean" | "nearest-previous"
 OFPoint of_point_from_string(const std::string& s);  ///< @throws InvalidInput
 
+/// How an OLF's ring becomes one Gaussian at each time step.
+enum class RingRule {
+  /// GENLFD.md 7 as the thesis has it: the ring point chosen against the other frames (circle
+  /// intersections and OF points, side_rule and of_point), covariance sigma_r^2 I. It models the
+  /// distance only, so the path can run out and back along a ray (docs/rings.md).
+  Point,
+  /// The direction models' Gaussian (ring_direction.hpp): the radius and the direction of the
+  /// path seen from the OLF relative to each other frame, regressed together, give a full
+  /// position per step; over several other frames the Gaussians are averaged in precision (a
+  /// geometric mean), because each carries the same radius. An OLF without a usable other frame
+  /// in the scene falls back on Point. The default: measured closer to the ground truth than
+  /// Point and plain (docs/rings.md).
+  Directed,
+};
+std::string to_string(RingRule r);  ///< "point" | "directed"
+RingRule ring_rule_from_string(const std::string& s);  ///< @throws InvalidInput
+
+/// Floor (world units squared, added on the diagonal) of a directed ring's covariance: keeps the
+/// precision finite where both the radius and the direction have collapsed (a micrometre).
+inline constexpr double kDirectedCovarianceFloor = 1e-12;
+
 struct RingTPGMMOptions {
   TPGMMOptions tpgmm;              ///< the reproduction fit (and the radius models)
   bool classify_smoothing = true;  ///< fit the classifying TP-GMM with the demonstration-aware smoothing
   OLFOptions olf;
   SideRule side_rule = SideRule::NearestPrevious;
   OFPoint of_point = OFPoint::NearestPrevious;
+  RingRule ring_rule = RingRule::Directed;
   /// Components of each radius GMM; 0 means 2 * tpgmm.n_components. Measured on the synthetic
   /// tasks: with K components EM sometimes spreads one over most of t and the GMR radius misses
   /// 0 at the frame (end error 5 cm); 2K follows r(t) through both slit kinks.
@@ -72,6 +95,9 @@ struct RingTPGMMOptions {
 /// sign((b_q - b_p) x (xi_t - b_p)).
 using SideVotes = std::map<std::pair<int, int>, Eigen::VectorXi>;
 
+/// Direction models keyed by (OLF frame, reference frame).
+using DirectionModels = std::map<std::pair<int, int>, DirectionModel>;
+
 class RingTPGMM {
 public:
   explicit RingTPGMM(RingTPGMMOptions options = {});
@@ -83,11 +109,13 @@ public:
                  const std::map<int, bool>& overrides = {});
 
   /// A model from parts (file loading, tests). ring_models maps frame index -> radius model and
-  /// must hold every frame flagged OLF. @throws InvalidInput if a flagged frame has no ring model,
-  /// sizes disagree, or the side rule needs votes that are missing
+  /// must hold every frame flagged OLF; directions (frame, reference) -> direction model may miss
+  /// pairs (an OLF without any reproduces by RingRule::Point). @throws InvalidInput if a flagged
+  /// frame has no ring model, sizes disagree, a direction model names a frame that does not exist
+  /// or itself, or the side rule needs votes that are missing
   static RingTPGMM from_parts(RingTPGMMOptions options, TPGMM model, std::vector<bool> olf_flags,
                               std::map<int, RingModel> ring_models, std::vector<FrameDiagnostics> diagnostics = {},
-                              SideVotes votes = {});
+                              SideVotes votes = {}, DirectionModels directions = {});
 
   bool fitted() const { return model_.fitted(); }
   const RingTPGMMOptions& options() const { return options_; }
@@ -96,9 +124,11 @@ public:
   const std::vector<FrameDiagnostics>& diagnostics() const { return diagnostics_; }
   const std::map<int, RingModel>& ring_models() const { return rings_; }
   const SideVotes& side_votes() const { return votes_; }
+  const DirectionModels& direction_models() const { return directions_; }
   /// Changes the side rule of a fitted model (the votes are kept from fit()).
   void set_side_rule(SideRule rule);
   void set_of_point(OFPoint rule) { options_.of_point = rule; }
+  void set_ring_rule(RingRule rule) { options_.ring_rule = rule; }
 
   /// TP-GMR with rings (rings = false: the plain product, as TPGMM::reproduce).
   /// @param frames one per model frame, same order; @param t (T) query times, seconds
@@ -115,16 +145,19 @@ private:
   std::vector<FrameDiagnostics> diagnostics_;
   std::map<int, RingModel> rings_;
   SideVotes votes_;
+  DirectionModels directions_;
   std::vector<GMRConditioner> conditioners_;
   // GMR outputs on the training time grid, computed once: they depend on t only, not on the
   // frames, so reproducing a new scene on the default grid skips every regression.
   std::vector<Eigen::MatrixXd> grid_mus_, grid_covs_;
   std::map<int, std::pair<Eigen::RowVectorXd, Eigen::RowVectorXd>> grid_rings_;
+  std::map<std::pair<int, int>, std::pair<Eigen::MatrixXd, Eigen::MatrixXd>> grid_directions_;
 };
 
 /// The versioned JSON model: the core TP-GMM file (model_io.hpp) with a "rings" section.
 constexpr const char* kRingSectionName = "genlfd-rings";
-constexpr int kRingSectionVersion = 1;
+/// Version 2 added "ring_rule" and "direction_models"; version 1 files load with RingRule::Point.
+constexpr int kRingSectionVersion = 2;
 std::string ring_model_to_json(const RingTPGMM& model);
 /// @throws ModelFormatError naming what is missing or invalid (a frame flagged OLF without a ring
 ///         model, negative or NaN radii, a newer version)

@@ -4,9 +4,11 @@ For each synthetic task (OF-OF, OF-OLF, OLF-OLF; generator defaults, M = 5, K = 
 training seed, a RingTPGMM is fitted (frames classified with a smoothed fit, paths reproduced with
 a converged unsmoothed one) and reproduced in new scenes drawn from the training distribution,
 once with rings and once without (the plain product of the same TP-GMM). Further rows measure
-the alternatives: GENLFD.md 7 as written (side rule nearest-plain, OF point nearest the OF's mean),
-each default choice reverted alone, the other side rules, the ground-truth OLF flags (geometry
-without classification errors) and reproducing with the smoothed fit.
+the alternatives: the ground-truth OLF flags (geometry without classification errors), the point
+rule (GENLFD.md 7: the ring point chosen against the other frames, the default before directed
+rings) with its own choices (GENLFD.md 7 as written: side rule nearest-plain, OF point nearest the
+OF's mean; each of its defaults reverted alone; the other side rules), K radius components and
+reproducing with the smoothed fit.
 """
 
 from __future__ import annotations
@@ -56,9 +58,10 @@ def run(args) -> dict:
 
     start = time.perf_counter()
     n_seeds, n_scenes = int(getattr(args, "seeds", 10)), int(getattr(args, "scenes", 10))
-    methods = ("ring", "plain", "ring, true flags", "ring, section 7 as written", "ring, nearest-plain",
-               "ring, OF point nearest mean", "ring, lower-index", "ring, majority-vote", "ring, K radius comps",
-               "ring, smoothed fit", "ground truth")
+    methods = ("ring", "plain", "ring, true flags", "point rule", "point rule, true flags",
+               "point rule, section 7 as written", "point rule, nearest-plain", "point rule, OF point nearest mean",
+               "point rule, lower-index", "point rule, majority-vote", "ring, K radius comps", "ring, smoothed fit",
+               "ground truth")
     results, flag_rate = {}, {}
     for variant, truth in TRUTH.items():
         paths = {m: [] for m in methods}
@@ -70,7 +73,7 @@ def run(args) -> dict:
             model = genlfd.RingTPGMM(4).fit(demos, task.layout)
             smoothed = genlfd.RingTPGMM(4, smoothing=True).fit(demos, task.layout)
             k_rings = genlfd.RingTPGMM(4, ring_components=4).fit(demos, task.layout)
-            exact = genlfd.RingTPGMM.from_parts(model.tpgmm_, truth, model.ring_models_)
+            exact = genlfd.RingTPGMM.from_parts(model.tpgmm_, truth, model.ring_models_, model.direction_models_)
             flagged.append(model.olf_flags_.tolist())
             rng = np.random.default_rng(1000 + seed)
             for _ in range(n_scenes):
@@ -81,14 +84,19 @@ def run(args) -> dict:
                 paths["ring, true flags"].append(exact.reproduce(frames)[0])
                 paths["ground truth"].append(clean[:, 1:])
                 paths["ring, K radius comps"].append(k_rings.reproduce(frames)[0])
+                model.set_params(ring_rule="point")
+                exact.set_params(ring_rule="point")
+                paths["point rule"].append(model.reproduce(frames)[0])
+                paths["point rule, true flags"].append(exact.reproduce(frames)[0])
+                exact.set_params(ring_rule="directed")
                 for rule in ("nearest-plain", "lower-index", "majority-vote"):
                     model.set_params(side_rule=rule)
-                    paths[f"ring, {rule}"].append(model.reproduce(frames)[0])
+                    paths[f"point rule, {rule}"].append(model.reproduce(frames)[0])
                 model.set_params(side_rule="nearest-previous", of_point="nearest-mean")
-                paths["ring, OF point nearest mean"].append(model.reproduce(frames)[0])
+                paths["point rule, OF point nearest mean"].append(model.reproduce(frames)[0])
                 model.set_params(side_rule="nearest-plain")
-                paths["ring, section 7 as written"].append(model.reproduce(frames)[0])
-                model.set_params(side_rule="nearest-previous", of_point="nearest-previous")
+                paths["point rule, section 7 as written"].append(model.reproduce(frames)[0])
+                model.set_params(side_rule="nearest-previous", of_point="nearest-previous", ring_rule="directed")
                 paths["ring, smoothed fit"].append(smoothed.reproduce(frames)[0])
         results[variant] = {m: _metrics(paths[m], truths, eps) for m in methods}
         results[variant]["identical"] = bool(all(np.array_equal(a, b) for a, b in zip(paths["ring"], paths["plain"])))
@@ -117,6 +125,11 @@ def run(args) -> dict:
     for variant in ("OF-OLF", "OLF-OLF"):
         reach = results[variant]["ring"]["reachability_pct"]
         goals.append((f"rings reach 100% on {variant}", reach == 100.0, f"{reach:.1f}%"))
+    for variant in ("OF-OLF", "OLF-OLF"):  # issue 9 item 3
+        r, p = results[variant]["ring"], results[variant]["plain"]
+        ok = r["d_total"] <= p["d_total"] and r["turns"] <= p["turns"]
+        goals.append((f"rings as close as plain with no more sharp turns on {variant}", ok,
+                      f"d_total {r['d_total']:.4f} vs {p['d_total']:.4f} m, turns {r['turns']:.2f} vs {p['turns']:.2f}"))
     for variant in TRUTH:
         r, p = results[variant]["ring"], results[variant]["plain"]
         worse = [k for k, better in (("reachability_pct", r["reachability_pct"] >= p["reachability_pct"]),
