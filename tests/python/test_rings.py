@@ -200,6 +200,28 @@ def test_directed_rings_match_numpy_in_new_scenes_on_and_off_the_grid(fitted, ke
             np.testing.assert_allclose(cov, np_cov, atol=1e-10, rtol=1e-6)
 
 
+def test_directed_rings_average_several_reference_frames_and_fall_back_on_the_point_rule():
+    # A distractor frame gives each OLF a second reference: the numpy version averages the two
+    # Gaussians in precision as well. A scene in which the references sit on the OLF's origin
+    # leaves no direction: that OLF is reproduced by the point rule.
+    task = make_two_frame_task("OLF-OLF", 5, random_state=1, n_distractors=1)
+    model = genlfd.RingTPGMM(4).fit(task.demonstrations, task.layout, olf_override=[True, True, False])
+    assert {(0, 1), (0, 2), (1, 0), (1, 2)} <= set(model.direction_models_)
+    frames = task.sample_scene(np.random.default_rng(11))[0]
+    mean, cov = model.reproduce(frames)
+    np_mean, np_cov = np_directed_tpgmr(model, frames, model.time_grid_)
+    np.testing.assert_allclose(mean, np_mean, atol=1e-8, rtol=0)
+    np.testing.assert_allclose(cov, np_cov, atol=1e-10, rtol=1e-6)
+    two = make_two_frame_task("OF-OLF", 5, random_state=1)
+    m2 = genlfd.RingTPGMM(4).fit(two.demonstrations, two.layout, olf_override=[False, True])
+    f = two.sample_scene(np.random.default_rng(2))[0]
+    stacked = [f[0], genlfd.Frame(np.asarray(f[1].A), np.asarray(f[0].b))]  # the OLF on the OF's origin
+    directed = m2.reproduce(stacked)[0]
+    m2.set_params(ring_rule="point")
+    np.testing.assert_array_equal(directed, m2.reproduce(stacked)[0])
+    m2.set_params(ring_rule="directed")
+
+
 def test_fitted_directed_ring_follows_a_demonstrated_arc_the_point_rule_does_not():
     # Every demonstration goes a quarter circle of radius 0.3 round OLF frame 1, starting on the
     # line to frame 0 and ending 90 degrees to its left, in scenes rotated at random (frame 1's axes
