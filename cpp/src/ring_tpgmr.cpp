@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <string>
@@ -37,13 +38,11 @@ struct StepInputs {
   std::vector<double> scale;                            // per frame: sqrt(|det A_xy|)
 };
 
-// The directed ring of OLF p at step t (RingRule::Directed): the precision average of its
-// direction models' Gaussians over the other frames present apart from p. False when none is.
+// The directed ring of OLF p at step t (RingRule::Directed): the Gaussian of its first direction
+// model (most concentrated reference first) whose reference frame is apart from p in this scene.
+// False when none is.
 bool directed_ring(const StepInputs& in, int p, Eigen::Index t, const Eigen::Vector2d& bp,
                    const std::vector<Eigen::Vector2d>& origins, Eigen::Matrix2d& precision, Eigen::Vector2d& info) {
-  precision.setZero();
-  info.setZero();
-  int n = 0;
   Eigen::Vector2d mean;
   Eigen::Matrix2d cov;
   for (const DirectionInput& d : in.directions[p]) {
@@ -51,17 +50,11 @@ bool directed_ring(const StepInputs& in, int p, Eigen::Index t, const Eigen::Vec
     if (!((bq - bp).norm() >= kDirectionMinDistance)) continue;  // no direction between them in this scene
     directed_gaussian(DirectionModel::step(*d.means, *d.covs, t), bp, bq, in.scale[p], mean, cov);
     cov.diagonal().array() += kDirectedCovarianceFloor;
-    const Eigen::Matrix2d pr = cov.inverse();  // 2 x 2 SPD (floored): the closed form is exact enough
-    precision += pr;
-    info += pr * mean;
-    ++n;
+    precision = cov.inverse();  // 2 x 2 SPD (floored): the closed form is exact enough
+    info = precision * mean;
+    return true;
   }
-  if (n == 0) return false;
-  // A geometric mean of the n Gaussians: every one carries the same radius, so a product would
-  // count it n times.
-  precision /= n;
-  info /= n;
-  return true;
+  return false;
 }
 
 int side_for(const StepInputs& in, int p, int q, Eigen::Index t) {
@@ -280,21 +273,36 @@ Reproduction RingTPGMM::reproduce(const std::vector<Frame>& frames, const Eigen:
     in.ring_rule = options_.ring_rule;
     in.directions.assign(P, {});
     in.scale.assign(P, 1.0);
-    if (in.ring_rule == RingRule::Directed)
-      for (const auto& [pq, d] : directions_) {
-        const int p = pq.first;
-        if (!olf_[p]) continue;
-        in.scale[p] = std::sqrt(std::abs(frames[p].A().topLeftCorner<2, 2>().determinant()));
-        const std::pair<Eigen::MatrixXd, Eigen::MatrixXd>* out;
-        if (on_grid) {
-          out = &grid_directions_.at(pq);
-        } else {
-          auto& slot = dir_off_grid[pq];
-          d.predict(t, slot.first, slot.second);
-          out = &slot;
-        }
-        in.directions[p].push_back(DirectionInput{pq.second, &out->first, &out->second});
+    if (in.ring_rule == RingRule::Directed) {
+      // Each OLF's references, most concentrated first: the mean length of the regressed direction
+      // over the training grid (1: every demonstration keeps the same angle to that frame, 0: no
+      // relation). Other frames (distractors, far objects) bear no relation to where the path is
+      // round the OLF; averaging their broad Gaussians with the relevant one widened it and lost
+      // to the point rule on cubeinbox3 with every lead frame (docs/rings.md).
+      std::map<int, std::vector<std::pair<double, int>>> order;
+      for (const auto& [pq, grid_out] : grid_directions_) {
+        if (!olf_[pq.first]) continue;
+        const Eigen::MatrixXd& mu = grid_out.first;
+        const double conc = mu.bottomRows<2>().colwise().norm().array().min(1.0).mean();
+        order[pq.first].emplace_back(-conc, pq.second);  // ascending: most concentrated, then lower index
       }
+      for (auto& [p, refs] : order) {
+        std::sort(refs.begin(), refs.end());
+        in.scale[p] = std::sqrt(std::abs(frames[p].A().topLeftCorner<2, 2>().determinant()));
+        for (const auto& [neg_conc, q] : refs) {
+          const std::pair<int, int> pq{p, q};
+          const std::pair<Eigen::MatrixXd, Eigen::MatrixXd>* out;
+          if (on_grid) {
+            out = &grid_directions_.at(pq);
+          } else {
+            auto& slot = dir_off_grid[pq];
+            directions_.at(pq).predict(t, slot.first, slot.second);
+            out = &slot;
+          }
+          in.directions[p].push_back(DirectionInput{q, &out->first, &out->second});
+        }
+      }
+    }
     if (options_.side_rule == SideRule::MajorityVote) {
       const Eigen::RowVectorXd& grid = model_.time_grid();
       in.grid_index.resize(t.size());

@@ -379,3 +379,41 @@ TEST_CASE("directed ring models: round trip, version 1 files and bad parts", "[r
   self.emplace(std::make_pair(0, 0), arc_direction(0.3, 1.0, 1e-6));
   CHECK_THROWS_AS(RingTPGMM::from_parts(opt, tp, {true, false}, {{0, ring(0.3, 1e-6)}}, {}, {}, self), InvalidInput);
 }
+
+TEST_CASE("directed ring: the reference the direction is most concentrated about, then the next", "[rings][directed]") {
+  // OLF frame 0 with two references: frame 1 (mean direction (0.5, 0): half the demonstrations'
+  // worth of agreement) and frame 2 (mean direction (1, 0): full agreement). Both OF Gaussians
+  // are broad (I), the ring tight, so the path is the chosen reference's ring point: towards
+  // frame 2 at radius 0.3. With frame 2 on the OLF's origin there is no direction to it: towards
+  // frame 1 at 0.3 * 0.5 (the mean position of a half-concentrated direction).
+  auto constant = [](double r, double c) {
+    GMM g;
+    g.priors = Eigen::VectorXd::Ones(1);
+    g.means = Eigen::MatrixXd(4, 1);
+    g.means << 1.0, r, c, 0.0;
+    g.covariances = 1e-10 * Eigen::MatrixXd::Identity(4, 4);
+    g.covariances(0, 0) = 1.0;
+    return DirectionModel(g);
+  };
+  const Eigen::RowVectorXd grid = Eigen::RowVectorXd::LinSpaced(5, 0.4, 2.0);
+  TPGMMOptions o;
+  o.n_components = 1;
+  Eigen::MatrixXd means(3, 3), covs(3, 9);
+  for (int p = 0; p < 3; ++p) {
+    means.col(p) << 1.0, 0.0, 0.0;
+    covs.middleCols(3 * p, 3) = Eigen::Matrix3d::Identity();
+  }
+  const TPGMM tp = TPGMM::from_parameters(DataLayout::planar(), o, 3, Eigen::VectorXd::Ones(1), means, covs, grid);
+  RingTPGMMOptions opt;
+  opt.tpgmm.n_components = 1;
+  DirectionModels dirs;
+  dirs.emplace(std::make_pair(0, 1), constant(0.3, 0.5));
+  dirs.emplace(std::make_pair(0, 2), constant(0.3, 1.0));
+  const RingTPGMM m = RingTPGMM::from_parts(opt, tp, {true, false, false}, {{0, ring(0.3, 1e-10)}}, {}, {}, dirs);
+  const Reproduction a = m.reproduce({Frame::planar(0, 0), Frame::planar(1, 0), Frame::planar(0, 1)});
+  const Reproduction b = m.reproduce({Frame::planar(0, 0), Frame::planar(1, 0), Frame::planar(0, 0)});
+  for (int t = 0; t < grid.size(); ++t) {
+    CHECK((at(a, t) - Vector2d(0.0, 0.3)).norm() < 1e-6);
+    CHECK((at(b, t) - Vector2d(0.15, 0.0)).norm() < 1e-6);
+  }
+}

@@ -99,9 +99,9 @@ def np_ring_tpgmr(model, frames, t, side_rule="nearest-plain", of_point="nearest
 
 
 def np_directed_tpgmr(model, frames, t):
-    """ring_rule "directed", written from docs/rings.md: per OLF p and other frame q, the moments of
-    x - b_p = s r B e (B: towards q and its left normal; r, e regressed over t, r independent of e),
-    averaged over q in precision; the OLF's x-y Gaussian replaced by that, cross terms dropped."""
+    """ring_rule "directed", written from docs/rings.md: per OLF p, with q its most concentrated
+    reference, the moments of x - b_p = s r B e (B: towards q and its left normal; r, e regressed
+    over t, r independent of e); the OLF's x-y Gaussian replaced by that, cross terms dropped."""
     tp = model.tpgmm_
     layout = tp.layout_
     D = layout.n_dims
@@ -117,27 +117,25 @@ def np_directed_tpgmr(model, frames, t):
     mus, covs = np.stack(mus), np.stack(covs)
     for p in np.flatnonzero(model.olf_flags_):
         bp, s = np.asarray(frames[p].b)[:2], np.sqrt(abs(np.linalg.det(np.asarray(frames[p].A))))
-        lam, eta = np.zeros((len(t), 2, 2)), np.zeros((len(t), 2))
-        n = 0
+        # the reference the direction is most concentrated about (mean |E[e]| over the training
+        # grid, clipped at 1; ties to the lower index), skipping one that sits on the OLF's origin
+        refs = []
         for (pp, q), dm in model.direction_models_.items():
-            if pp != p:
-                continue
-            w = np.asarray(frames[q].b)[:2] - bp
-            u = w / np.linalg.norm(w)
-            B = np.column_stack([u, [-u[1], u[0]]])
-            m, C = ref.gmr(dm.priors, dm.means, dm.covariances, t, 0)
-            r, vr = s * np.maximum(m[:, 0], 0), s * s * np.maximum(C[:, 0, 0], 0)
-            e = m[:, 1:] / np.maximum(1.0, np.linalg.norm(m[:, 1:], axis=1))[:, None]
-            mean = bp + r[:, None] * (e @ B.T)
-            local = (vr + r * r)[:, None, None] * C[:, 1:, 1:] + vr[:, None, None] * np.einsum("ti,tj->tij", e, e)
-            cov = B @ local @ B.T + 1e-12 * np.eye(2)
-            prec = np.linalg.inv(cov)
-            lam += prec
-            eta += np.einsum("tij,tj->ti", prec, mean)
-            n += 1
-        assert n > 0
-        C = np.linalg.inv(lam / n)
-        mus[p][:, [ox, oy]] = np.einsum("tij,tj->ti", C, eta / n)
+            if pp == p:
+                mg, _ = ref.gmr(dm.priors, dm.means, dm.covariances, model.time_grid_, 0)
+                refs.append((-np.mean(np.minimum(np.linalg.norm(mg[:, 1:], axis=1), 1.0)), q))
+        q = next(q for _, q in sorted(refs) if np.linalg.norm(np.asarray(frames[q].b)[:2] - bp) >= 1e-9)
+        dm = model.direction_models_[(p, q)]
+        w = np.asarray(frames[q].b)[:2] - bp
+        u = w / np.linalg.norm(w)
+        B = np.column_stack([u, [-u[1], u[0]]])
+        m, C = ref.gmr(dm.priors, dm.means, dm.covariances, t, 0)
+        r, vr = s * np.maximum(m[:, 0], 0), s * s * np.maximum(C[:, 0, 0], 0)
+        e = m[:, 1:] / np.maximum(1.0, np.linalg.norm(m[:, 1:], axis=1))[:, None]
+        mean = bp + r[:, None] * (e @ B.T)
+        local = (vr + r * r)[:, None, None] * C[:, 1:, 1:] + vr[:, None, None] * np.einsum("ti,tj->tij", e, e)
+        C = B @ local @ B.T + 1e-12 * np.eye(2)
+        mus[p][:, [ox, oy]] = mean
         covs[p][:, [ox, oy], :] = 0
         covs[p][:, :, [ox, oy]] = 0
         covs[p][np.ix_(range(len(t)), [ox, oy], [ox, oy])] = C
@@ -200,10 +198,10 @@ def test_directed_rings_match_numpy_in_new_scenes_on_and_off_the_grid(fitted, ke
             np.testing.assert_allclose(cov, np_cov, atol=1e-10, rtol=1e-6)
 
 
-def test_directed_rings_average_several_reference_frames_and_fall_back_on_the_point_rule():
-    # A distractor frame gives each OLF a second reference: the numpy version averages the two
-    # Gaussians in precision as well. A scene in which the references sit on the OLF's origin
-    # leaves no direction: that OLF is reproduced by the point rule.
+def test_directed_rings_take_the_most_concentrated_reference_and_fall_back_on_the_point_rule():
+    # A distractor frame gives each OLF a second reference: the numpy version picks the same one.
+    # A scene in which the references sit on the OLF's origin leaves no direction: that OLF is
+    # reproduced by the point rule.
     task = make_two_frame_task("OLF-OLF", 5, random_state=1, n_distractors=1)
     model = genlfd.RingTPGMM(4).fit(task.demonstrations, task.layout, olf_override=[True, True, False])
     assert {(0, 1), (0, 2), (1, 0), (1, 2)} <= set(model.direction_models_)

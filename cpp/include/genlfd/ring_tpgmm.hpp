@@ -59,12 +59,13 @@ enum class RingRule {
   /// intersections and OF points, side_rule and of_point), covariance sigma_r^2 I. It models the
   /// distance only, so the path can run out and back along a ray (docs/rings.md).
   Point,
-  /// The direction models' Gaussian (ring_direction.hpp): the radius and the direction of the
-  /// path seen from the OLF relative to each other frame, regressed together, give a full
-  /// position per step; over several other frames the Gaussians are averaged in precision (a
-  /// geometric mean), because each carries the same radius. An OLF without a usable other frame
-  /// in the scene falls back on Point. The default: measured closer to the ground truth than
-  /// Point and plain (docs/rings.md).
+  /// The direction model's Gaussian (ring_direction.hpp): the radius and the direction of the
+  /// path seen from the OLF relative to another frame, regressed together, give a full position
+  /// per step. With several other frames, the reference is the one the demonstrations' direction
+  /// is most concentrated about (mean length of the regressed direction over the training grid;
+  /// the next one if it sits on the OLF's origin in the scene). An OLF without a usable other
+  /// frame falls back on Point. The default: measured closer to the ground truth than Point and
+  /// plain (docs/rings.md).
   Directed,
 };
 std::string to_string(RingRule r);  ///< "point" | "directed"
