@@ -1,6 +1,7 @@
 // Fitting and assembling a RingTPGMM (GENLFD.md sections 5-6).
 #include "genlfd/ring_tpgmm.hpp"
 
+#include <algorithm>
 #include <string>
 
 #include "genlfd/errors.hpp"
@@ -123,12 +124,14 @@ RingTPGMM& RingTPGMM::fit(const std::vector<Demonstration>& demos, const DataLay
   ro.n_components = options_.radius_components();
   if (layout.n_spatial() == 2)
     for (int p = 0; p < P; ++p) rings.emplace(p, RingModel::fit(demos, layout, p, ro));
-  // Likewise a direction model for every ordered pair of planar frames that are apart.
+  // A direction model for every frame flagged OLF towards every other frame apart from it. Not
+  // for every frame (unlike the radius models): each costs P - 1 fits, so with P = 25 frames
+  // that would be 600; a flag turned on later without refitting reproduces by the point rule.
   DirectionModels directions;
   if (layout.n_spatial() == 2)
     for (int p = 0; p < P; ++p)
       for (int q = 0; q < P; ++q)
-        if (q != p && origins_apart(demos, p, q))
+        if (flags[p] && q != p && origins_apart(demos, p, q))
           directions.emplace(std::make_pair(p, q), DirectionModel::fit(demos, layout, p, q, ro));
 
   model_ = std::move(model);
@@ -214,9 +217,22 @@ void RingTPGMM::prepare() {
     ring.predict(grid, mu, var);
   }
   grid_directions_.clear();
+  reference_order_.clear();
+  std::map<int, std::vector<std::pair<double, int>>> order;
   for (const auto& [pq, d] : directions_) {
     auto& [mu, cov] = grid_directions_[pq];
     d.predict(grid, mu, cov);
+    // Concentration: the mean length of the regressed direction over the training grid (1: every
+    // demonstration keeps the same angle to that frame; near 0: no relation). Frames unrelated to
+    // where the path is round the OLF (distractors, far objects) have broad direction models;
+    // averaging them with the relevant one in precision widened it and lost to the point rule on
+    // cubeinbox3 with every lead frame (docs/rings.md), so one reference is used.
+    const double conc = mu.bottomRows<2>().colwise().norm().array().min(1.0).mean();
+    order[pq.first].emplace_back(-conc, pq.second);  // ascending: most concentrated, then lower index
+  }
+  for (auto& [p, refs] : order) {
+    std::sort(refs.begin(), refs.end());
+    for (const auto& r : refs) reference_order_[p].push_back(r.second);
   }
 }
 

@@ -3,7 +3,6 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
-#include <algorithm>
 #include <cmath>
 #include <map>
 #include <string>
@@ -274,22 +273,10 @@ Reproduction RingTPGMM::reproduce(const std::vector<Frame>& frames, const Eigen:
     in.directions.assign(P, {});
     in.scale.assign(P, 1.0);
     if (in.ring_rule == RingRule::Directed) {
-      // Each OLF's references, most concentrated first: the mean length of the regressed direction
-      // over the training grid (1: every demonstration keeps the same angle to that frame, 0: no
-      // relation). Other frames (distractors, far objects) bear no relation to where the path is
-      // round the OLF; averaging their broad Gaussians with the relevant one widened it and lost
-      // to the point rule on cubeinbox3 with every lead frame (docs/rings.md).
-      std::map<int, std::vector<std::pair<double, int>>> order;
-      for (const auto& [pq, grid_out] : grid_directions_) {
-        if (!olf_[pq.first]) continue;
-        const Eigen::MatrixXd& mu = grid_out.first;
-        const double conc = mu.bottomRows<2>().colwise().norm().array().min(1.0).mean();
-        order[pq.first].emplace_back(-conc, pq.second);  // ascending: most concentrated, then lower index
-      }
-      for (auto& [p, refs] : order) {
-        std::sort(refs.begin(), refs.end());
+      for (const auto& [p, refs] : reference_order_) {
+        if (!olf_[p]) continue;
         in.scale[p] = std::sqrt(std::abs(frames[p].A().topLeftCorner<2, 2>().determinant()));
-        for (const auto& [neg_conc, q] : refs) {
+        for (const int q : refs) {
           const std::pair<int, int> pq{p, q};
           const std::pair<Eigen::MatrixXd, Eigen::MatrixXd>* out;
           if (on_grid) {

@@ -124,8 +124,9 @@ class RingTPGMM(Params):
     ring_models_ : dict of int -> RingModel
         Radius model of every planar frame (OLF or not, so flags can be overridden).
     direction_models_ : dict of (int, int) -> DirectionModel
-        Direction model of every ordered pair (frame, reference) of planar frames whose origins
-        never coincide in training.
+        Direction model (frame, reference) of every frame flagged OLF towards every other planar
+        frame whose origin never coincides with it in training (a flag turned on later without
+        refitting reproduces by the point rule).
     """
 
     _PARAMS = _TPGMM_PARAMS + _RING_PARAMS

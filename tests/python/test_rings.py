@@ -185,7 +185,9 @@ def test_ring_tpgmr_matches_numpy_in_new_scenes_and_on_demos(fitted, key, rules)
 def test_directed_rings_match_numpy_in_new_scenes_on_and_off_the_grid(fitted, key):
     task, model = fitted[key]
     assert model.ring_rule == "directed"  # the default
-    assert set(model.direction_models_) == {(0, 1), (1, 0)}
+    # one per frame flagged OLF towards every other frame
+    flagged = np.flatnonzero(model.olf_flags_)
+    assert set(model.direction_models_) == {(int(p), 1 - int(p)) for p in flagged}
     rng = np.random.default_rng(3)
     scenes = [task.sample_scene(rng)[0] for _ in range(3)] + [d.frames for d in task.demonstrations[:2]]
     off_grid = np.linspace(0.05, 1.95, 37)

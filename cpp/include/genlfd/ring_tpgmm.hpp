@@ -153,6 +153,7 @@ private:
   std::vector<Eigen::MatrixXd> grid_mus_, grid_covs_;
   std::map<int, std::pair<Eigen::RowVectorXd, Eigen::RowVectorXd>> grid_rings_;
   std::map<std::pair<int, int>, std::pair<Eigen::MatrixXd, Eigen::MatrixXd>> grid_directions_;
+  std::map<int, std::vector<int>> reference_order_;  // per OLF: references, most concentrated first
 };
 
 /// The versioned JSON model: the core TP-GMM file (model_io.hpp) with a "rings" section.
