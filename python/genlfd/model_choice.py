@@ -73,10 +73,10 @@ def ring_specs(specs: Sequence) -> list:
 
 
 def ring_leave_one_out_costs(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
-                             seed: int) -> np.ndarray:
+                             seed: int, ring_rule: Optional[str] = None) -> np.ndarray:
     """Per held-out demonstration (M,), the mean x-y distance (metres) between it and its
     reproduction by a ring TP-GMM fitted on the others (frames from ``specs`` at ``lead_poses``
-    (M, P, 3)), rings included."""
+    (M, P, 3)), rings included; ``ring_rule`` as :class:`genlfd.RingTPGMM` (None: its default)."""
     import genlfd
     from genlfd.task_model import model_frames, model_layout
 
@@ -85,7 +85,9 @@ def ring_leave_one_out_costs(paths: np.ndarray, lead_poses: np.ndarray, specs: S
     costs = []
     for held in range(M):
         demos = [genlfd.Demonstration(np.ascontiguousarray(paths[m]), frames[m]) for m in range(M) if m != held]
-        fitted = genlfd.RingTPGMM(n_components=n_components, random_state=seed).fit(demos, model_layout(0))
+        options = {} if ring_rule is None else {"ring_rule": ring_rule}
+        fitted = genlfd.RingTPGMM(n_components=n_components, random_state=seed, **options).fit(demos,
+                                                                                               model_layout(0))
         means, _ = fitted.reproduce(frames[held], t=paths[held][:, 0])
         costs.append(np.linalg.norm(np.asarray(means)[:, :2] - paths[held][:, 1:3], axis=1).mean())
     return np.array(costs)

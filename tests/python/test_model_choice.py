@@ -8,9 +8,12 @@ Two hand-built known-frame tasks, geometry written here:
   frames' angles are random, so no frame's rotation says where the path goes, only the distance
   to the target does. A ring around the target knows that distance; a plain model cannot know the
   side, so its held-out error is of the order of the stand-off.
-- **slide** (rings lose): from a fixed home the path reaches a point 0.1 m from the target along
-  the target's x-axis, then slides a quarter circle at that radius. Which way it slides is the
-  target's rotation; a ring keeps the radius and knows nothing of the direction.
+- **slide**: from a fixed home the path reaches a point 0.1 m from the target along the target's
+  x-axis, then slides a quarter circle at that radius. Which way it slides is the target's
+  rotation; a ring that keeps the radius only (the point rule) knows nothing of the direction and
+  loses to plain. The ring model of the directed rings (the default) keeps the target oriented
+  (it is not flagged orientation-less) and adds, around home, the direction of the path relative
+  to the line towards the target, which repeats across demonstrations: it beats plain.
 """
 
 from __future__ import annotations
@@ -19,7 +22,8 @@ import numpy as np
 import pytest
 
 from genlfd.errors import InvalidInput
-from genlfd.model_choice import COMPONENT_GRID, one_standard_error
+from genlfd.frame_spec import FrameSpec
+from genlfd.model_choice import COMPONENT_GRID, one_standard_error, ring_leave_one_out_costs, ring_specs
 from genlfd.pipeline import train
 
 T = 100
@@ -84,7 +88,7 @@ def ring_task(standoff_folder):
 
 
 @pytest.fixture(scope="module")
-def plain_task(tmp_path_factory):
+def slide_task(tmp_path_factory):
     folder = write_folder(tmp_path_factory.mktemp("slide") / "demos", "slide", slide(2))
     return train(folder, frames="known")
 
@@ -106,17 +110,25 @@ def test_rings_are_chosen_where_only_the_distance_to_the_target_is_repeatable(ri
     assert ring["loo_cost_m"] < plain["loo_cost_m"] - ring["loo_se_m"]
 
 
-def test_plain_is_chosen_where_the_targets_rotation_carries_the_path(plain_task):
-    task_model, summary = plain_task
-    assert summary["model"] == "tpgmm" and task_model.kind != "ring"
+def test_where_the_targets_rotation_carries_the_path_the_ring_model_keeps_it(slide_task):
+    task_model, summary = slide_task
     choice = summary["choices"]["model"]
     k = summary["n_components"]
-    # Rings lose here, not merely tie: the slide's direction is lost with the rotation.
-    assert _row(choice, "ring", k)["loo_cost_m"] > _row(choice, "tpgmm", k)["loo_cost_m"]
-    assert summary["orientation_less"]["target"] is False  # the target keeps its rotation
+    ring, plain = _row(choice, "ring", k), _row(choice, "tpgmm", k)
+    # A ring that knows only the radius loses here, not merely ties: the slide's direction is lost
+    # with the rotation. Judged on the same training demonstrations (the folder's first M - 1).
+    paths, frames = slide(2)
+    poses = np.array([[[f[n][0], f[n][1], f[n][3]] for n in ("home", "target")] for f in frames])
+    specs = ring_specs([FrameSpec("home", "known"), FrameSpec("target", "known")])
+    point = ring_leave_one_out_costs(np.stack(paths[:M - 1]), poses[:M - 1], specs, k, 0, ring_rule="point")
+    assert point.mean() > plain["loo_cost_m"]
+    # The directed rings' model keeps the target oriented and wins by more than a standard error.
+    assert summary["olf_flags"]["target"] is False
+    assert ring["loo_cost_m"] < plain["loo_cost_m"] - ring["loo_se_m"]
+    assert summary["model"] == "ring" and task_model.kind == "ring"
 
 
-@pytest.mark.parametrize("fixture", ["ring_task", "plain_task"])
+@pytest.mark.parametrize("fixture", ["ring_task", "slide_task"])
 def test_components_are_those_of_least_held_out_error(fixture, request):
     _, summary = request.getfixturevalue(fixture)
     choice = summary["choices"]["n_components"]
