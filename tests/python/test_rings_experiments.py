@@ -31,7 +31,8 @@ def test_ring_vs_plain_contract(capsys):
     assert set(out["tasks"]) == {"OF-OF", "OF-OLF", "OLF-OLF"}
     for task in out["tasks"].values():
         for method in ("ring", "plain"):
-            assert {"reachability_pct", "smoothness", "efficiency", "d_total", "turns"} <= set(task[method])
+            assert {"reachability_pct", "smoothness", "efficiency", "d_total", "turns", "turns_2mm"} <= set(task[method])
+            assert task[method]["turns_2mm"] >= 0.0
             assert 0.0 <= task[method]["reachability_pct"] <= 100.0
             assert 0.0 < task[method]["efficiency"] <= 1.0
     assert out["tasks"]["OF-OF"]["identical"]  # no OLF in OF-OF at seed 0

@@ -29,11 +29,19 @@ THESIS = {
     ("OLF-OLF", "ring"): (100.0, 29.78), ("OLF-OLF", "plain"): (62.5, 50.76),
 }
 TURN = 0.3  # rad: a turn sharper than this between consecutive steps counts in the rotation-invariant count
+# A diagnostic beside it, not the goal's count: turns between segments of at least 2 mm (the
+# ground truth's steps are 5.8-6.3 mm), which leaves out the millimetre wobble of a path that has
+# slowed down at a frame (docs/rings.md, "Why the turns goal is missed").
+SHORT_STEP = 0.002
+ORACLE_DRAWS = 400  # approach directions per scene for --oracle
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("--seeds", type=int, default=10, help="training sets per task (default 10)")
     parser.add_argument("--scenes", type=int, default=10, help="new scenes per training set (default 10)")
+    parser.add_argument("--oracle", action="store_true",
+                        help=f"also the generator's expected path and per-step geometric median over {ORACLE_DRAWS} "
+                             "draws of the OLF approach directions in each scene (what no model can know; slow)")
 
 
 def _metrics(paths, truths, eps):
@@ -45,11 +53,30 @@ def _metrics(paths, truths, eps):
         "reachability_pct": metrics.reachability(xy, gt, eps),
         "smoothness": float(np.mean([metrics.smoothness(p) for p in xy])),
         "turns": float(np.mean([metrics.turning_count(p, max_turn=TURN) for p in xy])),
+        "turns_2mm": float(np.mean([metrics.turning_count(p, max_turn=TURN, min_segment=SHORT_STEP) for p in xy])),
         "efficiency": float(np.mean([metrics.efficiency(p) for p in xy])),
         "d_total": float(np.mean([metrics.d_total(p, g) for p, g in zip(xy, gt)])),
         "d_start": float(np.mean([metrics.d_start(p, g) for p, g in zip(xy, gt)])),
         "d_end": float(np.mean([metrics.d_end(p, g) for p, g in zip(xy, gt)])),
     }
+
+
+def _geometric_median(points: np.ndarray, iterations: int = 50) -> np.ndarray:
+    """Weiszfeld's iteration for the point of least summed distance to ``points`` (n, 2)."""
+    m = points.mean(axis=0)
+    for _ in range(iterations):
+        w = 1.0 / np.maximum(np.linalg.norm(points - m, axis=1), 1e-12)
+        m = (w[:, None] * points).sum(axis=0) / w.sum()
+    return m
+
+
+def _oracle_paths(task, poses, rng) -> tuple:
+    """The scene's expected path and per-step geometric median over redrawn OLF approaches."""
+    import dataclasses
+
+    draws = np.stack([task.scene_arrays(dataclasses.replace(poses, approach=rng.uniform(0.0, 2.0 * np.pi, 2)))[2][:, 1:3]
+                      for _ in range(ORACLE_DRAWS)])
+    return draws.mean(axis=0), np.stack([_geometric_median(draws[:, i]) for i in range(draws.shape[1])])
 
 
 def run(args) -> dict:
@@ -58,10 +85,11 @@ def run(args) -> dict:
 
     start = time.perf_counter()
     n_seeds, n_scenes = int(getattr(args, "seeds", 10)), int(getattr(args, "scenes", 10))
+    oracle = bool(getattr(args, "oracle", False))
     methods = ("ring", "plain", "ring, true flags", "point rule", "point rule, true flags",
                "point rule, section 7 as written", "point rule, nearest-plain", "point rule, OF point nearest mean",
                "point rule, lower-index", "point rule, majority-vote", "ring, K radius comps", "ring, smoothed fit",
-               "ground truth")
+               "ground truth") + (("expected path (oracle)", "geometric median (oracle)") if oracle else ())
     results, flag_rate = {}, {}
     for variant, truth in TRUTH.items():
         paths = {m: [] for m in methods}
@@ -76,8 +104,14 @@ def run(args) -> dict:
             exact = genlfd.RingTPGMM.from_parts(model.tpgmm_, truth, model.ring_models_, model.direction_models_)
             flagged.append(model.olf_flags_.tolist())
             rng = np.random.default_rng(1000 + seed)
+            oracle_rng = np.random.default_rng(2000 + seed)
             for _ in range(n_scenes):
-                frames, clean = task.sample_scene(rng)
+                poses = task.sample_poses(rng)
+                frames, clean = task.scene(poses)
+                if oracle:
+                    mean, median = _oracle_paths(task, poses, oracle_rng)
+                    paths["expected path (oracle)"].append(mean)
+                    paths["geometric median (oracle)"].append(median)
                 truths.append(clean)
                 paths["ring"].append(model.reproduce(frames)[0])
                 paths["plain"].append(model.reproduce(frames, rings=False)[0])
@@ -113,9 +147,9 @@ def run(args) -> dict:
             r = results[variant][m]
             th = THESIS.get((variant, m), (None, None))
             rows.append([variant, m, r["reachability_pct"], th[0] if th[0] is not None else "-", r["smoothness"],
-                         th[1] if th[1] is not None else "-", r["turns"], r["efficiency"], 1.0 / r["efficiency"],
+                         th[1] if th[1] is not None else "-", r["turns"], r["turns_2mm"], r["efficiency"], 1.0 / r["efficiency"],
                          *(round(r[k] * 1000, 1) for k in ("d_total", "d_start", "d_end"))])  # metres -> mm
-    print(format_table(["task", "method", "reach %", "thesis", "smooth", "thesis", "turns", "effic.", "1/effic.",
+    print(format_table(["task", "method", "reach %", "thesis", "smooth", "thesis", "turns", "turns>=2mm", "effic.", "1/effic.",
                         "d_total mm", "d_start mm", "d_end mm"], rows))
     for variant in TRUTH:
         print(f"{variant}: fraction of training sets flagging each frame OLF: {flag_rate[variant]} "
@@ -142,7 +176,7 @@ def run(args) -> dict:
         print(f"goal: {name}: {'met' if ok else 'NOT met'} ({detail})")
     print(f"time: {elapsed:.1f} s")
 
-    keep = ("reachability_pct", "smoothness", "efficiency", "turns", "d_total", "d_start", "d_end")
+    keep = ("reachability_pct", "smoothness", "efficiency", "turns", "turns_2mm", "d_total", "d_start", "d_end")
     out = {"tasks": {}}
     for variant in TRUTH:
         entry = {"ring": {k: results[variant]["ring"][k] for k in keep},
