@@ -4,9 +4,11 @@ For each synthetic task (OF-OF, OF-OLF, OLF-OLF; generator defaults, M = 5, K = 
 training seed, a RingTPGMM is fitted (frames classified with a smoothed fit, paths reproduced with
 a converged unsmoothed one) and reproduced in new scenes drawn from the training distribution,
 once with rings and once without (the plain product of the same TP-GMM). Further rows measure
-the alternatives: GENLFD.md 7 as written (side rule nearest-plain, OF point nearest the OF's mean),
-each default choice reverted alone, the other side rules, the ground-truth OLF flags (geometry
-without classification errors) and reproducing with the smoothed fit.
+the alternatives: the ground-truth OLF flags (geometry without classification errors), the point
+rule (GENLFD.md 7: the ring point chosen against the other frames, the default before directed
+rings) with its own choices (GENLFD.md 7 as written: side rule nearest-plain, OF point nearest the
+OF's mean; each of its defaults reverted alone; the other side rules), K radius components and
+reproducing with the smoothed fit.
 """
 
 from __future__ import annotations
@@ -27,11 +29,19 @@ THESIS = {
     ("OLF-OLF", "ring"): (100.0, 29.78), ("OLF-OLF", "plain"): (62.5, 50.76),
 }
 TURN = 0.3  # rad: a turn sharper than this between consecutive steps counts in the rotation-invariant count
+# A diagnostic beside it, not the goal's count: turns between segments of at least 2 mm (the
+# ground truth's steps are 5.8-6.3 mm), which leaves out the millimetre wobble of a path that has
+# slowed down at a frame (docs/rings.md, "Why the turns goal is missed").
+SHORT_STEP = 0.002
+ORACLE_DRAWS = 400  # approach directions per scene for --oracle
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("--seeds", type=int, default=10, help="training sets per task (default 10)")
     parser.add_argument("--scenes", type=int, default=10, help="new scenes per training set (default 10)")
+    parser.add_argument("--oracle", action="store_true",
+                        help=f"also the generator's expected path and per-step geometric median over {ORACLE_DRAWS} "
+                             "draws of the OLF approach directions in each scene (what no model can know; slow)")
 
 
 def _metrics(paths, truths, eps):
@@ -43,11 +53,30 @@ def _metrics(paths, truths, eps):
         "reachability_pct": metrics.reachability(xy, gt, eps),
         "smoothness": float(np.mean([metrics.smoothness(p) for p in xy])),
         "turns": float(np.mean([metrics.turning_count(p, max_turn=TURN) for p in xy])),
+        "turns_2mm": float(np.mean([metrics.turning_count(p, max_turn=TURN, min_segment=SHORT_STEP) for p in xy])),
         "efficiency": float(np.mean([metrics.efficiency(p) for p in xy])),
         "d_total": float(np.mean([metrics.d_total(p, g) for p, g in zip(xy, gt)])),
         "d_start": float(np.mean([metrics.d_start(p, g) for p, g in zip(xy, gt)])),
         "d_end": float(np.mean([metrics.d_end(p, g) for p, g in zip(xy, gt)])),
     }
+
+
+def _geometric_median(points: np.ndarray, iterations: int = 50) -> np.ndarray:
+    """Weiszfeld's iteration for the point of least summed distance to ``points`` (n, 2)."""
+    m = points.mean(axis=0)
+    for _ in range(iterations):
+        w = 1.0 / np.maximum(np.linalg.norm(points - m, axis=1), 1e-12)
+        m = (w[:, None] * points).sum(axis=0) / w.sum()
+    return m
+
+
+def _oracle_paths(task, poses, rng) -> tuple:
+    """The scene's expected path and per-step geometric median over redrawn OLF approaches."""
+    import dataclasses
+
+    draws = np.stack([task.scene_arrays(dataclasses.replace(poses, approach=rng.uniform(0.0, 2.0 * np.pi, 2)))[2][:, 1:3]
+                      for _ in range(ORACLE_DRAWS)])
+    return draws.mean(axis=0), np.stack([_geometric_median(draws[:, i]) for i in range(draws.shape[1])])
 
 
 def run(args) -> dict:
@@ -58,9 +87,11 @@ def run(args) -> dict:
     n_seeds, n_scenes = int(getattr(args, "seeds", 10)), int(getattr(args, "scenes", 10))
     from genlfd.rings import identify_olf
 
-    methods = ("ring", "plain", "ring, true flags", "ring, turns flags", "ring, section 7 as written", "ring, nearest-plain",
-               "ring, OF point nearest mean", "ring, lower-index", "ring, majority-vote", "ring, K radius comps",
-               "ring, smoothed fit", "ground truth")
+    oracle = bool(getattr(args, "oracle", False))
+    methods = ("ring", "plain", "ring, true flags", "ring, turns flags", "point rule", "point rule, true flags",
+               "point rule, section 7 as written", "point rule, nearest-plain", "point rule, OF point nearest mean",
+               "point rule, lower-index", "point rule, majority-vote", "ring, K radius comps", "ring, smoothed fit",
+               "ground truth") + (("expected path (oracle)", "geometric median (oracle)") if oracle else ())
     results, flag_rate, turns_rate = {}, {}, {}
     for variant, truth in TRUTH.items():
         paths = {m: [] for m in methods}
@@ -72,15 +103,22 @@ def run(args) -> dict:
             model = genlfd.RingTPGMM(4).fit(demos, task.layout)
             smoothed = genlfd.RingTPGMM(4, smoothing=True).fit(demos, task.layout)
             k_rings = genlfd.RingTPGMM(4, ring_components=4).fit(demos, task.layout)
-            exact = genlfd.RingTPGMM.from_parts(model.tpgmm_, truth, model.ring_models_)
+            exact = genlfd.RingTPGMM.from_parts(model.tpgmm_, truth, model.ring_models_, model.direction_models_)
             # The turns criterion's flags (docs/rings.md) on the same reproduction model and rings.
             turns_flags = identify_olf(model.tpgmm_, demos, criterion="turns")[0].tolist()
-            by_turns = genlfd.RingTPGMM.from_parts(model.tpgmm_, turns_flags, model.ring_models_)
+            by_turns = genlfd.RingTPGMM.from_parts(model.tpgmm_, turns_flags, model.ring_models_,
+                                                   model.direction_models_)
             flagged_turns.append(turns_flags)
             flagged.append(model.olf_flags_.tolist())
             rng = np.random.default_rng(1000 + seed)
+            oracle_rng = np.random.default_rng(2000 + seed)
             for _ in range(n_scenes):
-                frames, clean = task.sample_scene(rng)
+                poses = task.sample_poses(rng)
+                frames, clean = task.scene(poses)
+                if oracle:
+                    mean, median = _oracle_paths(task, poses, oracle_rng)
+                    paths["expected path (oracle)"].append(mean)
+                    paths["geometric median (oracle)"].append(median)
                 truths.append(clean)
                 paths["ring"].append(model.reproduce(frames)[0])
                 paths["plain"].append(model.reproduce(frames, rings=False)[0])
@@ -88,14 +126,19 @@ def run(args) -> dict:
                 paths["ring, turns flags"].append(by_turns.reproduce(frames)[0])
                 paths["ground truth"].append(clean[:, 1:])
                 paths["ring, K radius comps"].append(k_rings.reproduce(frames)[0])
+                model.set_params(ring_rule="point")
+                exact.set_params(ring_rule="point")
+                paths["point rule"].append(model.reproduce(frames)[0])
+                paths["point rule, true flags"].append(exact.reproduce(frames)[0])
+                exact.set_params(ring_rule="directed")
                 for rule in ("nearest-plain", "lower-index", "majority-vote"):
                     model.set_params(side_rule=rule)
-                    paths[f"ring, {rule}"].append(model.reproduce(frames)[0])
+                    paths[f"point rule, {rule}"].append(model.reproduce(frames)[0])
                 model.set_params(side_rule="nearest-previous", of_point="nearest-mean")
-                paths["ring, OF point nearest mean"].append(model.reproduce(frames)[0])
+                paths["point rule, OF point nearest mean"].append(model.reproduce(frames)[0])
                 model.set_params(side_rule="nearest-plain")
-                paths["ring, section 7 as written"].append(model.reproduce(frames)[0])
-                model.set_params(side_rule="nearest-previous", of_point="nearest-previous")
+                paths["point rule, section 7 as written"].append(model.reproduce(frames)[0])
+                model.set_params(side_rule="nearest-previous", of_point="nearest-previous", ring_rule="directed")
                 paths["ring, smoothed fit"].append(smoothed.reproduce(frames)[0])
         results[variant] = {m: _metrics(paths[m], truths, eps) for m in methods}
         results[variant]["identical"] = bool(all(np.array_equal(a, b) for a, b in zip(paths["ring"], paths["plain"])))
@@ -113,9 +156,9 @@ def run(args) -> dict:
             r = results[variant][m]
             th = THESIS.get((variant, m), (None, None))
             rows.append([variant, m, r["reachability_pct"], th[0] if th[0] is not None else "-", r["smoothness"],
-                         th[1] if th[1] is not None else "-", r["turns"], r["efficiency"], 1.0 / r["efficiency"],
+                         th[1] if th[1] is not None else "-", r["turns"], r["turns_2mm"], r["efficiency"], 1.0 / r["efficiency"],
                          *(round(r[k] * 1000, 1) for k in ("d_total", "d_start", "d_end"))])  # metres -> mm
-    print(format_table(["task", "method", "reach %", "thesis", "smooth", "thesis", "turns", "effic.", "1/effic.",
+    print(format_table(["task", "method", "reach %", "thesis", "smooth", "thesis", "turns", "turns>=2mm", "effic.", "1/effic.",
                         "d_total mm", "d_start mm", "d_end mm"], rows))
     for variant in TRUTH:
         print(f"{variant}: fraction of training sets flagging each frame OLF: {flag_rate[variant]} "
@@ -125,6 +168,11 @@ def run(args) -> dict:
     for variant in ("OF-OLF", "OLF-OLF"):
         reach = results[variant]["ring"]["reachability_pct"]
         goals.append((f"rings reach 100% on {variant}", reach == 100.0, f"{reach:.1f}%"))
+    for variant in ("OF-OLF", "OLF-OLF"):  # issue 9 item 3
+        r, p = results[variant]["ring"], results[variant]["plain"]
+        ok = r["d_total"] <= p["d_total"] and r["turns"] <= p["turns"]
+        goals.append((f"rings as close as plain with no more sharp turns on {variant}", ok,
+                      f"d_total {r['d_total']:.4f} vs {p['d_total']:.4f} m, turns {r['turns']:.2f} vs {p['turns']:.2f}"))
     for variant in TRUTH:
         r, p = results[variant]["ring"], results[variant]["plain"]
         worse = [k for k, better in (("reachability_pct", r["reachability_pct"] >= p["reachability_pct"]),
@@ -137,7 +185,7 @@ def run(args) -> dict:
         print(f"goal: {name}: {'met' if ok else 'NOT met'} ({detail})")
     print(f"time: {elapsed:.1f} s")
 
-    keep = ("reachability_pct", "smoothness", "efficiency", "turns", "d_total", "d_start", "d_end")
+    keep = ("reachability_pct", "smoothness", "efficiency", "turns", "turns_2mm", "d_total", "d_start", "d_end")
     out = {"tasks": {}}
     for variant in TRUTH:
         entry = {"ring": {k: results[variant]["ring"][k] for k in keep},
