@@ -188,12 +188,17 @@ KeepOutEvidence judge_keep_out(const std::vector<Eigen::MatrixXd>& demos, const 
   double ss = 0;
   for (double g : gain) ss += (g - mean_gain) * (g - mean_gain);
   e.standard_error = std::sqrt(ss / (n - 1)) / std::sqrt(n);
-  // Any held-out gain keeps it (0.1 mm: above rounding), if the object stood in the way of two
-  // demonstrations at least: the fold of a lone one takes its radius and side from demonstrations
-  // it was not in the way of, so its gain is chance (measured: a flat card beside a handover
-  // board, in the way of one demonstration, was kept with a 0.21 m circle). A circle that made the
-  // held-out paths worse, or that none entered, is dropped.
-  e.kept = mean_gain > 1e-4 && std::count(e.in_the_way.begin(), e.in_the_way.end(), 1) >= 2;
+  // The evidence for an obstacle is that held-out reproductions enter where no demonstration
+  // went: kept when they did so in two folds at least and the keep-out does not make them
+  // measurably worse (its mean gain above minus one standard error). A lone fold takes its radius
+  // and side from demonstrations the object was not in the way of, so it is no evidence
+  // (measured: a flat card beside a handover board, in the way of one demonstration, was kept
+  // with a 0.21 m circle). A gain had to be positive before (above 0.1 mm): on the thesis's
+  // obstacleavoid photos the board stood in the way of every held-out path of folds 1-3 and the
+  // keep-out changed their error by -0.49, +0.08 and -0.37 mm (standard errors 0.81, 0.78,
+  // 0.66), so it was dropped and two of those paths crossed the board; d_total at equal t hardly
+  // sees a path that runs through an object every demonstration went round.
+  e.kept = mean_gain > -e.standard_error && std::count(e.in_the_way.begin(), e.in_the_way.end(), 1) >= 2;
   // The clearance kept is the one the teacher showed where the object was in the way: the mean
   // of those demonstrations' closest approaches (the least of all is the judgement's, above).
   double sum = 0;

@@ -335,7 +335,8 @@ def _find_obstacles(kind: str, paths, poses, specs, n_components: int, seed: int
         e = K.judge_keep_out(demos, held, centres, top)
         table.append({"frame": spec.name, "kept": bool(e.kept), "clearance_m": float(e.clearance),
                       "top_m": float(top) if np.isfinite(top) else None, "in_the_way": list(e.in_the_way),
-                      "held_out_d_total": float(e.mean_without), "with_keep_out": float(e.mean_with)})
+                      "held_out_d_total": float(e.mean_without), "with_keep_out": float(e.mean_with),
+                      "gain_standard_error": float(e.standard_error)})
         if e.kept:
             found.append(Obstacle(spec, tuple(float(v) for v in centre), float(e.clearance), float(top),
                                   tuple(float(v) for v in e.side)))

@@ -133,6 +133,25 @@ TEST_CASE("judge_keep_out keeps an object the demonstrations went round, drops o
   CHECK_THROWS_AS(judge_keep_out({demos[0], demos[1]}, {held[0], held[1]}, {obstacle[0], obstacle[1]}), InvalidInput);
 }
 
+TEST_CASE("judge_keep_out drops a circle the held-out paths entered when keeping them out makes them worse") {
+  // Every demonstration passes 0.16 above the object (y = +0.16); every held-out reproduction
+  // runs 0.08 below it, inside the circle no demonstration entered. Pushed out on the shorter arc
+  // (below; the upper one is twice as long), the held-out paths end up farther from the
+  // demonstrations: in the way of all five, yet the keep-out costs more than a standard error
+  // (here 0: all folds alike), so it is dropped.
+  std::vector<Eigen::MatrixXd> demos, held;
+  std::vector<Eigen::Vector2d> centres;
+  for (int m = 0; m < 5; ++m) {
+    demos.push_back(line(0.16));
+    held.push_back(line(-0.08));
+    centres.emplace_back(0.1 * m - 0.2, 0.0);
+  }
+  const KeepOutEvidence e = judge_keep_out(demos, held, centres);
+  CHECK(e.in_the_way == std::vector<char>(5, 1));
+  CHECK(e.mean_with > e.mean_without + e.standard_error);
+  CHECK_FALSE(e.kept);
+}
+
 TEST_CASE("straighten_detour puts a detour round the centre back on its chord, by path length") {
   // A trapezoid round the origin, by hand: (-0.4, 0) -> (-0.1, -0.15) -> (0.1, -0.15) -> (0.4, 0),
   // 10 samples a leg, then a vertical descent at (0.4, 0). Radius 0.15, so the detour is what lies

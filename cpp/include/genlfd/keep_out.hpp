@@ -9,8 +9,9 @@
 /// in some scenes and straight in others, it learns an average detour that is too small where
 /// the obstacle stands and needless where it does not. A keep-out says it directly. Its radius
 /// is the clearance the demonstrations kept from the object's centre where it was in their way;
-/// it is kept only when that pays in leave-one-out validation (judge_keep_out()): a distractor
-/// the paths merely never met gives a circle no held-out reproduction enters, and is dropped.
+/// it is kept only on leave-one-out evidence (judge_keep_out()): held-out reproductions enter it
+/// where no demonstration did, and keeping them out costs nothing measurable. A distractor the
+/// paths merely never met gives a circle no held-out reproduction enters, and is dropped.
 ///
 /// Reproduction pushes the stretches of a path that enter a circle out onto it (keep_out()), on
 /// the side of the centre the stretch already runs on, so a path beside the object is not touched.
@@ -96,8 +97,9 @@ struct KeepOutEvidence {
   double standard_error = 0.0;  ///< of the per-demonstration improvement
   /// Demonstrations whose held-out reproduction entered the circle: the object was in their way.
   std::vector<char> in_the_way;
-  /// The keep-out pays: the held-out paths come closer to the demonstrations with it (by more than
-  /// 0.1 mm on average), and the object stood in the way of two demonstrations at least.
+  /// An obstacle: it stood in the way of two held-out reproductions at least (they entered the
+  /// circle no demonstration entered), and the keep-out does not make the held-out paths
+  /// measurably worse (mean gain above minus standard_error).
   bool kept = false;
 };
 
