@@ -20,6 +20,7 @@ void bind_keypoints(py::module_& root) {
   match["mutual"] = kMatch.mutual;
   match["cycle_check"] = kMatch.cycle_check;
   match["reference"] = kMatch.reference;
+  match["max_missing"] = kMatch.max_missing;
   m.attr("MATCH_DEFAULTS") = match;
   py::enum_<Detector>(m, "Detector")
       .value("SIFT", Detector::SIFT)
@@ -116,13 +117,15 @@ void bind_keypoints(py::module_& root) {
       .def_readonly("image_height", &CandidateFrames::image_height)
       .def_property_readonly("n_images", &CandidateFrames::n_images)
       .def_property_readonly("n_frames", &CandidateFrames::n_frames)
-      .def("mean_responses", &CandidateFrames::mean_responses);
+      .def("mean_responses", &CandidateFrames::mean_responses)
+      .def("complete", &CandidateFrames::complete, py::arg("frame"));
 
   m.def(
       "find_candidate_frames",
       [](const std::vector<Keypoints>& keypoints, double ratio, bool mutual, bool cycle_check, int reference,
-         bool use_flann, unsigned seed) {
+         bool use_flann, unsigned seed, int max_missing) {
         MatchOptions o;
+        o.max_missing = max_missing;
         o.use_flann = use_flann;
         o.seed = seed;
         o.ratio = ratio;
@@ -135,7 +138,8 @@ void bind_keypoints(py::module_& root) {
       // MatchOptions' own defaults (matching.hpp), written once; genlfd.CandidateFrames reads MATCH_DEFAULTS.
       py::arg("keypoints"), py::arg("ratio") = kMatch.ratio, py::arg("mutual") = kMatch.mutual,
       py::arg("cycle_check") = kMatch.cycle_check, py::arg("reference") = kMatch.reference,
-      py::arg("use_flann") = kMatch.use_flann, py::arg("seed") = kMatch.seed);
+      py::arg("use_flann") = kMatch.use_flann, py::arg("seed") = kMatch.seed,
+      py::arg("max_missing") = kMatch.max_missing);
   m.def(
       "working_resolution",
       [](int width, int height, int max_side, int target_side) {

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -209,6 +210,112 @@ TEST_CASE("thesis rule: more than max_leads independent frames are truncated to 
   CHECK(strongest_dropped < weakest_kept);
   CHECK(g.group_of[0] == -1);
   CHECK_THROWS_AS(group_frames(p, response.head(3)), genlfd::InvalidInput);
+}
+
+TEST_CASE("partly seen frames: an object missing from one image becomes candidates; the complete ones stay") {
+  // Object A is in all four images; object B in images 1-3 only (image 0 shows empty canvas there).
+  const cv::Mat ta = texture(120, 3), tb = texture(120, 11);
+  std::vector<Keypoints> kps;
+  KeypointDetector det;
+  const double ax[] = {100, 110, 95, 105}, bx[] = {0, 300, 290, 305};
+  for (int m = 0; m < 4; ++m) {
+    cv::Mat img = scene(ta, ax[m], 120, 10.0 * m);
+    if (m > 0) {
+      const cv::Mat b = scene(tb, bx[m], 290, -15.0 * m);
+      const cv::Rect box(bx[m] - 95, 290 - 95, 190, 190);
+      b(box & cv::Rect(0, 0, 400, 400)).copyTo(img(box & cv::Rect(0, 0, 400, 400)));
+    }
+    kps.push_back(det.detect(img));
+  }
+  const CandidateFrames all = find_candidate_frames(kps);
+  MatchOptions o;
+  o.max_missing = 1;
+  const CandidateFrames part = find_candidate_frames(kps, o);
+  const int nc = all.n_frames();
+  REQUIRE(nc > 5);
+  REQUIRE(part.n_frames() > nc + 5);
+  // The complete frames come first, the same keypoints in the same order.
+  CHECK(part.keypoint_index.leftCols(nc) == all.keypoint_index);
+  for (int i = 0; i < nc; ++i) CHECK(part.complete(i));
+  int on_b = 0;
+  for (int i = nc; i < part.n_frames(); ++i) {
+    CHECK_FALSE(part.complete(i));
+    CHECK((part.keypoint_index.col(i).array() >= 0).count() == 3);
+    if (part.seen(0, i)) continue;
+    // not seen in image 0: NaN there, a zero descriptor row; seen on B in image 1
+    CHECK(std::isnan(part.pixels[0](i, 0)));
+    CHECK(std::isnan(part.angles_deg(0, i)));
+    CHECK(cv::norm(part.descriptors[0].row(i)) == 0.0);
+    CHECK(std::isfinite(part.mean_responses()[i]));
+    on_b += std::abs(part.pixels[1](i, 0) - bx[1]) < 95 && std::abs(part.pixels[1](i, 1) - 290) < 95;
+  }
+  CHECK(on_b > 5);
+  // No keypoint of an image belongs to two frames.
+  for (int m = 0; m < 4; ++m) {
+    std::vector<int> used;
+    for (int i = 0; i < part.n_frames(); ++i)
+      if (part.seen(m, i)) used.push_back(part.keypoint_index(m, i));
+    std::sort(used.begin(), used.end());
+    CHECK(std::adjacent_find(used.begin(), used.end()) == used.end());
+  }
+  o.max_missing = 3;  // a frame must be seen in two images
+  CHECK_THROWS_AS(find_candidate_frames(kps, o), genlfd::InvalidInput);
+}
+
+TEST_CASE("groups of partly seen frames follow the complete ones, which stay as they were") {
+  // Body 0: frames 0-2 seen everywhere, frame 6 missing from image 2 (an object that already has
+  // a complete group: dropped). Body 1: frames 3-5, each missing from one image, and from image 4
+  // all of them (lead pose NaN there).
+  std::vector<std::vector<Eigen::Vector3d>> bodies(2);
+  std::mt19937 gen(9);
+  std::uniform_real_distribution<double> u(-0.2, 0.2), ang(-kPi, kPi);
+  for (auto& b : bodies)
+    for (int m = 0; m < 6; ++m) b.emplace_back(u(gen), u(gen), ang(gen));
+  const std::vector<std::pair<int, Eigen::Vector3d>> frames = {
+      {0, {0.00, 0.00, 0.0}}, {0, {0.03, 0.01, 0.5}}, {0, {-0.02, 0.04, -1.0}}, {1, {0.00, 0.00, 0.0}},
+      {1, {0.05, -0.02, 2.0}}, {1, {0.01, 0.06, 3.1}},  {0, {0.02, -0.03, 0.2}}};
+  PlanarPoses p = rigid_poses(bodies, frames, 0.0, 0.0, 1);
+  const auto hide = [&](int m, int i) { p.x(m, i) = p.y(m, i) = p.theta(m, i) = NAN; };
+  hide(0, 3), hide(1, 4), hide(2, 5), hide(2, 6);
+  for (int i = 3; i < 6; ++i) hide(4, i);
+  Eigen::VectorXd response(7);
+  response << 0.5, 0.2, 0.1, 0.3, 0.4, 0.2, 0.9;
+  const FrameGroups g = group_frames(p, response);
+  PlanarPoses complete{p.x.leftCols(3), p.y.leftCols(3), p.theta.leftCols(3)};
+  const FrameGroups alone = group_frames(complete, response.head(3));
+  REQUIRE(alone.n_groups() == 1);
+  REQUIRE(g.n_groups() == 2);
+  CHECK(g.members[0] == alone.members[0]);
+  CHECK(g.offsets[0].isApprox(alone.offsets[0]));
+  CHECK(g.members[1] == std::vector<int>{4, 3, 5});  // by response; frame 6 (0.9) is dropped
+  CHECK(g.group_of[6] == -1);
+  const Eigen::MatrixX3d lead = fitted_lead_poses(g, p, 1);
+  for (int m = 0; m < 6; ++m) {
+    if (m == 4) {
+      CHECK(lead.row(m).array().isNaN().all());
+      continue;
+    }
+    // frame 4 is the lead: body 1's pose composed with its offset, also in image 1 where frame 4
+    // itself is hidden, and in images 0 and 2 where two members are seen
+    const Eigen::Vector3d& b = bodies[1][m];
+    const Eigen::Vector2d xy = b.head<2>() + Eigen::Rotation2Dd(b.z()) * Eigen::Vector2d(0.05, -0.02);
+    CHECK(lead(m, 0) == Approx(xy.x()).margin(1e-9));
+    CHECK(lead(m, 1) == Approx(xy.y()).margin(1e-9));
+    CHECK(wrap_angle(lead(m, 2) - b.z() - 2.0) == Approx(0.0).margin(1e-9));
+  }
+  // One member seen: its pose less its offset.
+  PlanarPoses q = p;
+  q.x(0, 5) = q.y(0, 5) = q.theta(0, 5) = NAN;  // image 0: only frame 4 left
+  const Eigen::MatrixX3d one = fitted_lead_poses(g, q, 1);
+  CHECK(one(0, 0) == Approx(lead(0, 0)).margin(1e-9));
+  CHECK(wrap_angle(one(0, 2) - lead(0, 2)) == Approx(0.0).margin(1e-9));
+  // A frame seen in one image, or a pose NaN in part, is refused.
+  PlanarPoses bad = p;
+  for (int m = 1; m < 6; ++m) bad.x(m, 0) = bad.y(m, 0) = bad.theta(m, 0) = NAN;
+  CHECK_THROWS_WITH(group_frames(bad, response), Catch::Contains("seen in 1 image"));
+  bad = p;
+  bad.theta(0, 0) = NAN;
+  CHECK_THROWS_WITH(group_frames(bad, response), Catch::Contains("all NaN"));
 }
 
 TEST_CASE("localisation: rigid fit from members, occluded lead inferred, hidden object named") {

@@ -16,6 +16,15 @@
 /// Under both rules groups are the connected components of the redundancy graph, so they form a
 /// partition; the lead is the member with the highest mean response. Groups are ordered by their
 /// lead's response, highest first.
+///
+/// Partly seen frames (NaN poses in the images a frame is not seen in, matching.hpp
+/// `max_missing`). The frames seen in every image are grouped as above, unaffected by the others,
+/// and their groups come first. The partly seen frames are then grouped among themselves under the
+/// tolerance rule, over the images both frames of a pair are seen in (two at least); a partly seen
+/// group with a member redundant with a complete frame shows an object that already has a group,
+/// and is dropped (its frames get group -1). The remaining partly seen groups follow, ordered by
+/// their lead's response: objects not seen in every demonstration image, whose lead poses are NaN
+/// where no member is seen. Under the thesis rule partly seen frames are dropped.
 
 #include <Eigen/Core>
 
@@ -64,8 +73,8 @@ struct FrameGroups {
 };
 
 /// Groups the frames whose poses are @p poses; @p responses (n) are their mean detector responses.
-/// @throws InvalidInput on shape mismatch, fewer than 2 demonstrations, non-finite poses or
-/// options out of range.
+/// @throws InvalidInput on shape mismatch, fewer than 2 demonstrations, infinite poses, a frame
+/// seen (finite pose) in fewer than 2 images or only partly NaN in one, or options out of range.
 FrameGroups group_frames(const PlanarPoses& poses, const Eigen::VectorXd& responses, const GroupOptions& options = {});
 
 /// Pose of frame @p member relative to frame @p lead in each demonstration, (M, 3): (dx, dy, dtheta).
@@ -83,7 +92,8 @@ Eigen::Vector3d fit_rigid(const std::vector<Eigen::Vector2d>& from, const std::v
 /// One keypoint's own angle is a few degrees noisy (measured on the simulated cube: +-3.5 degrees
 /// against the object's yaw); the fit over all members is not (+-0.2), and it is what the
 /// localiser finds in a new image, so training and reproduction see the same frame. A group of
-/// one member keeps that member's pose.
+/// one member keeps that member's pose. In an image where only some members are seen the fit uses
+/// those (one seen member: its pose and offset); where none is, the row is NaN.
 /// @throws InvalidInput if @p group is out of range or the poses do not hold its members
 Eigen::MatrixX3d fitted_lead_poses(const FrameGroups& groups, const PlanarPoses& poses, int group);
 

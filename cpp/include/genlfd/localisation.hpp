@@ -80,7 +80,9 @@ private:
   FrameGroups groups_;
   std::vector<int> group_ids_;
   std::vector<Eigen::Vector3i> used_;
-  std::vector<cv::Mat> stored_;  // per demonstration image, (n_used, D)
+  std::vector<cv::Mat> stored_;  // per demonstration image, the seen used members' descriptors
+  std::vector<std::vector<int>> stored_row_;  // per image, the used member of each stored_ row
+  int descriptor_cols_ = 0, descriptor_type_ = 0;
   Eigen::MatrixX2d expected_xy_min_, expected_xy_max_;  // per group, lead world position range
   Eigen::MatrixX2d expected_px_;                         // per group, mean lead pixel
   LocaliserOptions options_;

@@ -13,6 +13,16 @@
 /// A reference keypoint matched in every image under 1-3 becomes one candidate frame. The
 /// original matched every pair but only read the image-1 slice (reference-code 3.4-3.5), which is
 /// rule 1 alone with reference 0.
+///
+/// Partly seen frames (`max_missing` > 0). An object at the image's edge or behind the robot in
+/// one demonstration has no keypoint seen in every image, so it has no candidate frame under the
+/// rule above. With `max_missing` = k, a keypoint seen in all images but at most k (rules 1-2 to
+/// its reference image, rule 3 between the images it is seen in) is a candidate as well, with
+/// keypoint_index -1 and NaN pixels, angle and response where it is not seen. Each is found from
+/// one of the first k + 1 images as reference (the others in order after `reference`): a
+/// keypoint missing from at most k images is seen in one of them. The frames seen in every image
+/// come first and are exactly those of `max_missing` = 0, in the same order, so asking for
+/// partly seen frames leaves the complete ones as they were.
 
 #include "genlfd/keypoints.hpp"
 
@@ -34,6 +44,8 @@ struct MatchOptions {
   /// true matches; smaller tables are searched exactly.
   bool use_flann = true;
   unsigned seed = 0;
+  /// Images a candidate may be missing from (see above); 0 = seen in every image. At most M - 2.
+  int max_missing = 0;
 };
 
 /// Nearest-neighbour search over one descriptor table: FLANN KD-trees (seeded, reproducible) for
@@ -54,7 +66,9 @@ private:
   int rows_ = 0, cols_ = 0, type_ = 0;
 };
 
-/// Candidate frames across M images. Frame i is keypoint keypoint_index(m, i) of image m.
+/// Candidate frames across M images. Frame i is keypoint keypoint_index(m, i) of image m, or not
+/// seen there when that is -1 (then its pixels, angle and response in image m are NaN and its
+/// descriptor row is zero).
 struct CandidateFrames {
   Eigen::MatrixXi keypoint_index;         ///< (M, n)
   std::vector<Eigen::MatrixX2d> pixels;   ///< M x (n, 2), OpenCV pixels (column, row)
@@ -72,8 +86,11 @@ struct CandidateFrames {
 
   int n_images() const { return static_cast<int>(keypoint_index.rows()); }
   int n_frames() const { return static_cast<int>(keypoint_index.cols()); }
-  /// Mean response of each frame over the images, (n).
-  Eigen::VectorXd mean_responses() const { return responses.colwise().mean().transpose(); }
+  bool seen(int m, int i) const { return keypoint_index(m, i) >= 0; }
+  /// Frame i is seen in every image.
+  bool complete(int i) const { return (keypoint_index.col(i).array() >= 0).all(); }
+  /// Mean response of each frame over the images it is seen in, (n).
+  Eigen::VectorXd mean_responses() const;
 };
 
 /// Candidate frames of the images whose keypoints are @p keypoints (one set per image).

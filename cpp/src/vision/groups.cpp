@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -124,16 +125,25 @@ Eigen::MatrixX3d fitted_lead_poses(const FrameGroups& groups, const PlanarPoses&
   const int M = poses.n_images(), k = static_cast<int>(mem.size());
   Eigen::MatrixX3d out(M, 3);
   std::vector<Eigen::Vector2d> from(k), to(k);
-  std::vector<int> all(k);
-  std::iota(all.begin(), all.end(), 0);
   for (int i = 0; i < k; ++i) from[i] << groups.offsets[group](i, 0), groups.offsets[group](i, 1);
   for (int m = 0; m < M; ++m) {
-    if (k == 1) {
-      out.row(m) << poses.x(m, mem[0]), poses.y(m, mem[0]), poses.theta(m, mem[0]);
+    std::vector<int> use;  // the members seen in image m
+    for (int i = 0; i < k; ++i)
+      if (std::isfinite(poses.x(m, mem[i]))) use.push_back(i);
+    if (use.empty()) {
+      out.row(m).setConstant(std::numeric_limits<double>::quiet_NaN());
       continue;
     }
-    for (int i = 0; i < k; ++i) to[i] << poses.x(m, mem[i]), poses.y(m, mem[i]);
-    const Eigen::Vector3d f = fit_rigid(from, to, all);
+    if (use.size() == 1) {  // one point fixes no rotation: that member's own angle, less its offset
+      const int i = use[0];
+      const double theta = wrap_angle(poses.theta(m, mem[i]) - groups.offsets[group](i, 2));
+      const Eigen::Vector2d xy = Eigen::Vector2d(poses.x(m, mem[i]), poses.y(m, mem[i])) -
+                                 Eigen::Rotation2Dd(theta) * from[i];
+      out.row(m) << xy.x(), xy.y(), theta;
+      continue;
+    }
+    for (int i : use) to[i] << poses.x(m, mem[i]), poses.y(m, mem[i]);
+    const Eigen::Vector3d f = fit_rigid(from, to, use);
     out.row(m) << f.x(), f.y(), wrap_angle(f.z());
   }
   return out;
@@ -152,22 +162,67 @@ Eigen::MatrixX3d relative_poses(const PlanarPoses& p, int lead, int member) {
   return out;
 }
 
-FrameGroups group_frames(const PlanarPoses& poses, const Eigen::VectorXd& responses, const GroupOptions& o) {
-  const int M = poses.n_images(), n = poses.n_frames();
-  if (M < 2) throw InvalidInput("grouping needs poses from at least 2 demonstrations, got " + std::to_string(M));
-  if (poses.y.rows() != M || poses.y.cols() != n || poses.theta.rows() != M || poses.theta.cols() != n)
-    throw InvalidInput("poses: x, y and theta must all be (M, n)");
-  if (responses.size() != n)
-    throw InvalidInput("responses: expected " + std::to_string(n) + " values (one per frame), got " +
-                       std::to_string(responses.size()));
-  if (!poses.x.allFinite() || !poses.y.allFinite() || !poses.theta.allFinite() || !responses.allFinite())
-    throw InvalidInput("poses and responses must be finite");
-  if (o.max_leads < 1) throw InvalidInput("max_leads must be >= 1");
-  if (o.rule == GroupRule::Tolerance && !(o.max_distance_std_m >= 0 && o.max_angle_std_deg >= 0))
-    throw InvalidInput("tolerances must be >= 0");
-  if (o.rule == GroupRule::Thesis && !(o.eps_start > 0 && o.eps_step > 0 && o.eps_max >= o.eps_start))
-    throw InvalidInput("thesis rule: need 0 < eps_start <= eps_max and eps_step > 0");
+namespace {
 
+// Adds the group of frames @p mem (lead first): each member's mean pose in the lead's frame over
+// the images both are seen in, and how far it strays.
+void append_group(FrameGroups& out, const PlanarPoses& poses, const std::vector<int>& mem) {
+  const int g = out.n_groups(), lead = mem[0];
+  Eigen::MatrixX3d off(mem.size(), 3);
+  Eigen::VectorXd spread(mem.size());
+  for (size_t k = 0; k < mem.size(); ++k) {
+    out.group_of[mem[k]] = g;
+    const Eigen::MatrixX3d all = relative_poses(poses, lead, mem[k]);
+    std::vector<int> rows;
+    for (int m = 0; m < all.rows(); ++m)
+      if (all.row(m).allFinite()) rows.push_back(m);
+    Eigen::MatrixX3d rel(static_cast<int>(rows.size()), 3);
+    for (size_t r = 0; r < rows.size(); ++r) rel.row(int(r)) = all.row(rows[r]);
+    const Eigen::Vector2d mean_xy = rel.leftCols<2>().colwise().mean().transpose();
+    const double c = rel.col(2).array().cos().mean(), sn = rel.col(2).array().sin().mean();
+    off.row(k) << mean_xy[0], mean_xy[1], std::atan2(sn, c);
+    spread[k] = std::sqrt((rel.leftCols<2>().rowwise() - mean_xy.transpose()).rowwise().squaredNorm().mean());
+  }
+  out.members.push_back(mem);
+  out.leads.push_back(lead);
+  out.offsets.push_back(off);
+  out.offset_spread_m.push_back(spread);
+}
+
+Eigen::MatrixXd columns(const Eigen::MatrixXd& a, const std::vector<int>& ids) {
+  Eigen::MatrixXd out(a.rows(), static_cast<int>(ids.size()));
+  for (size_t c = 0; c < ids.size(); ++c) out.col(int(c)) = a.col(ids[c]);
+  return out;
+}
+
+// Distance and relative-angle spread of frames j and q over the images both are seen in.
+struct SharedStats {
+  int shared = 0;
+  double d_std = 0, circ_std = 0;
+};
+SharedStats shared_stats(const PlanarPoses& p, int j, int q) {
+  SharedStats s;
+  double sd = 0, sd2 = 0, sc = 0, ss = 0;
+  for (int m = 0; m < p.n_images(); ++m) {
+    if (!std::isfinite(p.x(m, j)) || !std::isfinite(p.x(m, q))) continue;
+    const double d = std::hypot(p.x(m, j) - p.x(m, q), p.y(m, j) - p.y(m, q));
+    const double r = wrap_angle(p.theta(m, j) - p.theta(m, q));
+    sd += d;
+    sd2 += d * d;
+    sc += std::cos(r);
+    ss += std::sin(r);
+    ++s.shared;
+  }
+  if (s.shared == 0) return s;
+  const double dm = sd / s.shared, R = std::min(1.0, std::hypot(sc, ss) / s.shared);
+  s.d_std = std::sqrt(std::max(0.0, sd2 / s.shared - dm * dm));
+  s.circ_std = R > 0 ? std::sqrt(std::max(0.0, -2.0 * std::log(R))) : kPi;
+  return s;
+}
+
+// The rules of the header on frames seen in every image.
+FrameGroups group_complete(const PlanarPoses& poses, const Eigen::VectorXd& responses, const GroupOptions& o) {
+  const int n = poses.n_frames();
   FrameGroups out;
   out.rule = o.rule;
   const PairStats s = pair_stats(poses, o);
@@ -197,26 +252,95 @@ FrameGroups group_frames(const PlanarPoses& poses, const Eigen::VectorXd& respon
   }
 
   out.group_of = Eigen::VectorXi::Constant(n, -1);
-  for (size_t g = 0; g < groups.size(); ++g) {
-    const auto& mem = groups[g];
-    const int lead = mem[0];
-    Eigen::MatrixX3d off(mem.size(), 3);
-    Eigen::VectorXd spread(mem.size());
-    for (size_t k = 0; k < mem.size(); ++k) {
-      out.group_of[mem[k]] = static_cast<int>(g);
-      const Eigen::MatrixX3d rel = relative_poses(poses, lead, mem[k]);
-      const Eigen::Vector2d mean_xy = rel.leftCols<2>().colwise().mean().transpose();
-      const double c = rel.col(2).array().cos().mean(), sn = rel.col(2).array().sin().mean();
-      off(k, 0) = mean_xy[0];
-      off(k, 1) = mean_xy[1];
-      off(k, 2) = std::atan2(sn, c);
-      spread[k] = std::sqrt((rel.leftCols<2>().rowwise() - mean_xy.transpose()).rowwise().squaredNorm().mean());
+  for (const auto& mem : groups) append_group(out, poses, mem);
+  return out;
+}
+
+}  // namespace
+
+FrameGroups group_frames(const PlanarPoses& poses, const Eigen::VectorXd& responses, const GroupOptions& o) {
+  const int M = poses.n_images(), n = poses.n_frames();
+  if (M < 2) throw InvalidInput("grouping needs poses from at least 2 demonstrations, got " + std::to_string(M));
+  if (poses.y.rows() != M || poses.y.cols() != n || poses.theta.rows() != M || poses.theta.cols() != n)
+    throw InvalidInput("poses: x, y and theta must all be (M, n)");
+  if (responses.size() != n)
+    throw InvalidInput("responses: expected " + std::to_string(n) + " values (one per frame), got " +
+                       std::to_string(responses.size()));
+  for (int i = 0; i < n; ++i) {
+    int seen = 0;
+    for (int m = 0; m < M; ++m) {
+      const bool fx = std::isfinite(poses.x(m, i)), fy = std::isfinite(poses.y(m, i)), ft = std::isfinite(poses.theta(m, i));
+      const bool nx = std::isnan(poses.x(m, i)), ny = std::isnan(poses.y(m, i)), nt = std::isnan(poses.theta(m, i));
+      if (!((fx && fy && ft) || (nx && ny && nt)))
+        throw InvalidInput("poses of frame " + std::to_string(i) + " in image " + std::to_string(m) +
+                           ": x, y and theta must be finite, or all NaN where the frame is not seen");
+      seen += fx;
     }
-    out.members.push_back(mem);
-    out.leads.push_back(lead);
-    out.offsets.push_back(off);
-    out.offset_spread_m.push_back(spread);
+    if (seen < 2)
+      throw InvalidInput("frame " + std::to_string(i) + " is seen in " + std::to_string(seen) +
+                         " image(s); grouping needs every frame in two at least");
   }
+  if (!responses.allFinite()) throw InvalidInput("responses must be finite");
+  if (o.max_leads < 1) throw InvalidInput("max_leads must be >= 1");
+  if (o.rule == GroupRule::Tolerance && !(o.max_distance_std_m >= 0 && o.max_angle_std_deg >= 0))
+    throw InvalidInput("tolerances must be >= 0");
+  if (o.rule == GroupRule::Thesis && !(o.eps_start > 0 && o.eps_step > 0 && o.eps_max >= o.eps_start))
+    throw InvalidInput("thesis rule: need 0 < eps_start <= eps_max and eps_step > 0");
+
+  std::vector<int> complete, partial;
+  for (int i = 0; i < n; ++i)
+    (poses.x.col(i).array().isFinite().all() ? complete : partial).push_back(i);
+  if (partial.empty()) return group_complete(poses, responses, o);
+
+  // The complete frames alone, as if the others were not there; then ids back to all frames.
+  PlanarPoses sub{columns(poses.x, complete), columns(poses.y, complete), columns(poses.theta, complete)};
+  Eigen::VectorXd sub_responses(static_cast<int>(complete.size()));
+  for (size_t c = 0; c < complete.size(); ++c) sub_responses[int(c)] = responses[complete[c]];
+  FrameGroups out = group_complete(sub, sub_responses, o);
+  for (auto& mem : out.members)
+    for (int& f : mem) f = complete[f];
+  for (int& f : out.leads) f = complete[f];
+  Eigen::VectorXi group_of = Eigen::VectorXi::Constant(n, -1);
+  for (size_t c = 0; c < complete.size(); ++c) group_of[complete[c]] = out.group_of[int(c)];
+  out.group_of = group_of;
+  if (o.rule == GroupRule::Thesis) return out;
+
+  const double max_angle = o.max_angle_std_deg * kPi / 180.0;
+  const auto redundant = [&](int j, int q) {
+    const SharedStats st = shared_stats(poses, j, q);
+    return st.shared >= 2 && st.d_std <= o.max_distance_std_m && st.circ_std <= max_angle;
+  };
+  const int P = static_cast<int>(partial.size());
+  DisjointSets sets(P);
+  for (int a = 0; a < P; ++a)
+    for (int b = a + 1; b < P; ++b)
+      if (redundant(partial[a], partial[b])) sets.join(a, b);
+  std::vector<char> known(P, 0);  // on an object that has a complete frame
+  for (int a = 0; a < P; ++a)
+    for (int c : complete)
+      if (redundant(partial[a], c)) {
+        known[a] = 1;
+        break;
+      }
+  std::vector<std::vector<int>> by_root(P);
+  for (int a = 0; a < P; ++a) by_root[sets.find(a)].push_back(a);
+  std::vector<std::vector<int>> groups;
+  for (const auto& g : by_root) {
+    if (g.empty() || std::any_of(g.begin(), g.end(), [&](int a) { return known[a]; })) continue;
+    std::vector<int> mem;
+    for (int a : g) mem.push_back(partial[a]);
+    std::stable_sort(mem.begin(), mem.end(), [&](int i, int j) { return responses[i] > responses[j]; });
+    // Connected through others, a member may share fewer than two images with the lead.
+    const int lead = mem[0];
+    mem.erase(std::remove_if(mem.begin() + 1, mem.end(),
+                             [&](int f) { return shared_stats(poses, lead, f).shared < 2; }),
+              mem.end());
+    groups.push_back(std::move(mem));
+  }
+  std::stable_sort(groups.begin(), groups.end(),
+                   [&](const auto& g, const auto& h) { return responses[g[0]] > responses[h[0]]; });
+  for (const auto& mem : groups) append_group(out, poses, mem);
+  out.n_groups_found = out.n_groups();
   return out;
 }
 

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <string>
 
@@ -76,17 +77,35 @@ Localiser::Localiser(const CandidateFrames& frames, const FrameGroups& groups, c
                           ? std::min<int>(options_.max_members_per_group, static_cast<int>(mem.size()))
                           : static_cast<int>(mem.size());
     for (int i = 0; i < limit; ++i) used_.emplace_back(mem[i], g, i);
+    // Where the lead was in the demonstrations (for FrameNotFound), over the images it was seen in.
     const int lead = mem[0];
-    expected_xy_min_.row(k) << demo_poses.x.col(lead).minCoeff(), demo_poses.y.col(lead).minCoeff();
-    expected_xy_max_.row(k) << demo_poses.x.col(lead).maxCoeff(), demo_poses.y.col(lead).maxCoeff();
-    Eigen::Vector2d px = Eigen::Vector2d::Zero();
-    for (int m = 0; m < M; ++m) px += frames.pixels[m].row(lead).transpose();
-    expected_px_.row(k) = (px / M).transpose();
+    const double inf = std::numeric_limits<double>::infinity();
+    Eigen::Vector2d lo(inf, inf), hi(-inf, -inf), px = Eigen::Vector2d::Zero();
+    int seen = 0;
+    for (int m = 0; m < M; ++m) {
+      if (!frames.seen(m, lead)) continue;
+      const Eigen::Vector2d xy(demo_poses.x(m, lead), demo_poses.y(m, lead));
+      lo = lo.cwiseMin(xy);
+      hi = hi.cwiseMax(xy);
+      px += frames.pixels[m].row(lead).transpose();
+      ++seen;
+    }
+    expected_xy_min_.row(k) = lo.transpose();
+    expected_xy_max_.row(k) = hi.transpose();
+    expected_px_.row(k) = (px / std::max(seen, 1)).transpose();
   }
+  // Per demonstration image, the descriptors of the members seen there (stored_row_: which used
+  // member each row is), so that a frame not seen in an image casts no vote from it.
+  descriptor_cols_ = frames.descriptors[0].cols;
+  descriptor_type_ = frames.descriptors[0].type();
   stored_.resize(M);
+  stored_row_.resize(M);
   for (int m = 0; m < M; ++m) {
-    stored_[m].create(static_cast<int>(used_.size()), frames.descriptors[m].cols, frames.descriptors[m].type());
-    for (size_t u = 0; u < used_.size(); ++u) frames.descriptors[m].row(used_[u][0]).copyTo(stored_[m].row(int(u)));
+    for (size_t u = 0; u < used_.size(); ++u)
+      if (frames.seen(m, used_[u][0])) stored_row_[m].push_back(static_cast<int>(u));
+    stored_[m].create(static_cast<int>(stored_row_[m].size()), frames.descriptors[m].cols, frames.descriptors[m].type());
+    for (size_t r = 0; r < stored_row_[m].size(); ++r)
+      frames.descriptors[m].row(used_[stored_row_[m][r]][0]).copyTo(stored_[m].row(int(r)));
   }
 }
 
@@ -94,18 +113,18 @@ Eigen::VectorXi Localiser::match(const Keypoints& scene) const {
   const int U = static_cast<int>(used_.size());
   Eigen::VectorXi out = Eigen::VectorXi::Constant(U, -1);
   if (scene.size() < 2 || U == 0) return out;
-  if (scene.descriptors.cols != stored_[0].cols || scene.descriptors.type() != stored_[0].type())
+  if (scene.descriptors.cols != descriptor_cols_ || scene.descriptors.type() != descriptor_type_)
     throw InvalidInput("scene keypoints were described with another detector than the demonstrations (" +
                        detector_name(scene.detector) + ")");
   const DescriptorIndex index(scene.descriptors, options_.use_flann, options_.seed);
 
   // votes[u]: scene keypoint -> (number of demonstration images agreeing, best distance)
   std::vector<std::map<int, std::pair<int, float>>> votes(U);
-  for (const cv::Mat& stored : stored_) {
-    const auto knn = index.knn(stored, 2);
+  for (size_t m = 0; m < stored_.size(); ++m) {
+    const auto knn = index.knn(stored_[m], 2);
     for (const auto& mm : knn) {
       if (mm.size() < 2 || !(mm[0].distance < options_.ratio * mm[1].distance)) continue;
-      auto& v = votes[mm[0].queryIdx][mm[0].trainIdx];
+      auto& v = votes[stored_row_[m][mm[0].queryIdx]][mm[0].trainIdx];
       v.first += 1;
       v.second = v.first == 1 ? mm[0].distance : std::min(v.second, mm[0].distance);
     }

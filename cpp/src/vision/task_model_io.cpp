@@ -217,9 +217,16 @@ ImageFrameSet read_image_frames(const Reader& r, const json& j, const ArrayReade
   const auto angles = arrays.get<double>("angles_deg", "<f8", {M, n});
   const auto responses = arrays.get<double>("responses", "<f8", {M, n});
   const auto poses = arrays.get<double>("poses", "<f8", {M, n, 3});
-  for (const auto* v : {&pixels, &angles, &responses, &poses})
-    for (double x : *v)
-      if (!std::isfinite(x)) r.fail("arrays", "pixels, angles, responses and poses must be finite");
+  // A frame is seen in image m (keypoint_index >= 0, every value finite) or not (-1, every value
+  // NaN: matching.hpp, partly seen frames).
+  const auto nan_or_finite = [&](std::size_t c, bool seen) {
+    const double v[] = {pixels[2 * c], pixels[2 * c + 1], angles[c], responses[c],
+                        poses[3 * c], poses[3 * c + 1], poses[3 * c + 2]};
+    for (double x : v)
+      if (seen ? !std::isfinite(x) : !std::isnan(x))
+        r.fail("arrays", "pixels, angles, responses and poses must be finite where keypoint_index >= 0 and NaN "
+                         "where it is -1");
+  };
   f.keypoint_index.resize(M, n);
   f.angles_deg.resize(M, n);
   f.responses.resize(M, n);
@@ -230,8 +237,9 @@ ImageFrameSet read_image_frames(const Reader& r, const json& j, const ArrayReade
   for (int m = 0; m < M; ++m)
     for (int i = 0; i < n; ++i) {
       const std::size_t c = static_cast<std::size_t>(m) * n + i;
-      if (index[c] < 0 || index[c] >= f.keypoints_per_image[m])
-        r.fail("arrays.keypoint_index", "entry out of range of the image's keypoints");
+      if (index[c] < -1 || index[c] >= f.keypoints_per_image[m])
+        r.fail("arrays.keypoint_index", "entry out of range of the image's keypoints (-1: not seen)");
+      nan_or_finite(c, index[c] >= 0);
       f.keypoint_index(m, i) = index[c];
       f.pixels[m].row(i) << pixels[2 * c], pixels[2 * c + 1];
       f.angles_deg(m, i) = angles[c];
@@ -240,6 +248,9 @@ ImageFrameSet read_image_frames(const Reader& r, const json& j, const ArrayReade
       im.poses.y(m, i) = poses[3 * c + 1];
       im.poses.theta(m, i) = poses[3 * c + 2];
     }
+  for (int i = 0; i < n; ++i)
+    if ((f.keypoint_index.col(i).array() >= 0).count() < std::min(M, 2))
+      r.fail("arrays.keypoint_index", "frame " + std::to_string(i) + " is seen in fewer than two images");
   const bool binary = f.detector != vision::Detector::SIFT;
   for (int m = 0; m < M; ++m) f.descriptors.emplace_back(n, D, binary ? CV_8U : CV_32F);
   if (binary) {

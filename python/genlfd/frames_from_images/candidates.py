@@ -50,12 +50,17 @@ class CandidateFrames:
         Keypoint positions, 0-based (column, row) pixels.
     keypoint_angles_deg : ndarray, shape (M, n)
         OpenCV keypoint angles (degrees, clockwise on screen).
+    seen : ndarray, shape (M, n) bool
+        Frame i is seen in image m (always, unless ``max_missing`` allowed partly seen frames;
+        where not, its pixels, angles, responses and positions are NaN).
+    complete : ndarray, shape (n,) bool
+        Seen in every image. The complete frames come first.
     positions : ndarray, shape (M, n, 2)
         Frame origins on the work plane, world metres.
     angles : ndarray, shape (M, n)
         Frame yaws in the world (radians), the camera's convention.
     responses : ndarray, shape (M, n)
-        Detector responses; ``mean_responses`` (n) is their mean over the images.
+        Detector responses; ``mean_responses`` (n) is their mean over the images each is seen in.
     matches_per_image : list of int
         Reference keypoints matched (ratio + mutual) in each image, before the all-images rule.
     keypoints_per_image : list of int
@@ -73,23 +78,27 @@ class CandidateFrames:
         self.pixels = np.stack([np.asarray(p).reshape(n, 2) for p in cpp.pixels]) if M else np.zeros((0, 0, 2))
         self.keypoint_angles_deg = np.asarray(cpp.angles_deg).reshape(M, n)
         self.responses = np.asarray(cpp.responses).reshape(M, n)
-        self.mean_responses = self.responses.mean(axis=0) if M else np.zeros(0)
+        self.mean_responses = np.asarray(cpp.mean_responses()).reshape(-1)
         self.matches_per_image = list(cpp.matches_per_image)
         self.keypoints_per_image = list(cpp.keypoints_per_image)
-        self.positions = np.zeros((M, n, 2))
-        self.angles = np.zeros((M, n))
+        self.seen = np.asarray(cpp.keypoint_index).reshape(M, n) >= 0
+        self.complete = self.seen.all(axis=0) if M else np.zeros(0, bool)
+        self.positions = np.full((M, n, 2), np.nan)
+        self.angles = np.full((M, n), np.nan)
         for m in range(M):
-            if n:
-                kf = camera.keypoint_frames(self.pixels[m], self.keypoint_angles_deg[m], z=self.z)
-                self.positions[m] = kf[:, :2]
-                self.angles[m] = kf[:, 3]
+            s = self.seen[m]
+            if s.any():
+                kf = camera.keypoint_frames(self.pixels[m][s], self.keypoint_angles_deg[m][s], z=self.z)
+                self.positions[m][s] = kf[:, :2]
+                self.angles[m][s] = kf[:, 3]
 
     @classmethod
     def from_images(cls, images: Sequence[Any], camera: Camera, detector: str = "sift", *, ratio: float = _M["ratio"],
                     mutual: bool = _M["mutual"], cycle_check: bool = _M["cycle_check"],
-                    reference: int = _M["reference"], max_keypoints: int = 0,
+                    reference: int = _M["reference"], max_missing: int = _M["max_missing"], max_keypoints: int = 0,
                     z: Optional[float] = None, keypoints: Optional[list] = None) -> "CandidateFrames":
-        """Detect keypoints in every image and keep those matched in all of them.
+        """Detect keypoints in every image and keep those matched in all of them (or in all but
+        ``max_missing``).
 
         Parameters
         ----------
@@ -104,6 +113,9 @@ class CandidateFrames:
             Matching rules 2 and 3 (``genlfd/matching.hpp``).
         reference : int
             Image every other one is matched to.
+        max_missing : int, default 0
+            Images a frame may be missing from (``genlfd/matching.hpp``, partly seen frames: an
+            object at the image's edge in some demonstrations); at most M - 2.
         max_keypoints : int
             Strongest keypoints kept per image, 0 = detector default.
         z : float, optional
@@ -138,7 +150,8 @@ class CandidateFrames:
         if keypoints is None:
             keypoints = [det.detect(a) for a in arrays]
         cpp = _vision.find_candidate_frames(keypoints, ratio=float(ratio), mutual=bool(mutual),
-                                            cycle_check=bool(cycle_check), reference=int(reference))
+                                            cycle_check=bool(cycle_check), reference=int(reference),
+                                            max_missing=int(max_missing))
         if det.working_resolution(w, h) != (w, h):  # a large photo: the frames' keypoints at full resolution
             cpp, _ = _vision.refine_candidate_frames(cpp, list(keypoints), arrays, det)
         return cls(cpp, camera, detector, int(max_keypoints), z)

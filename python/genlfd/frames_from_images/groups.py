@@ -21,7 +21,8 @@ class FrameGroups:
     leads : ndarray (G,) int
         Lead frame id of each group. Groups are ordered by their lead's response.
     group_of : ndarray (n,) int
-        Group of each frame (-1: dropped by the thesis rule's truncation).
+        Group of each frame (-1: dropped by the thesis rule's truncation, or a partly seen frame
+        on an object that has a complete group).
     offsets : list of ndarray (k_g, 3)
         Each member's pose in its lead's frame: dx, dy (metres), dtheta (radians), averaged
         over the demonstrations.
@@ -57,6 +58,13 @@ class FrameGroups:
     @property
     def n_groups(self) -> int:
         return int(self.leads.shape[0])
+
+    @property
+    def complete(self) -> np.ndarray:
+        """(G,) bool: the group's frames are seen in every image. Groups of partly seen frames
+        (``genlfd/groups.hpp``) follow the complete ones; their lead poses are NaN where no member
+        is seen."""
+        return self.frames.complete[self.leads] if self.n_groups else np.zeros(0, bool)
 
     @property
     def sizes(self) -> np.ndarray:
