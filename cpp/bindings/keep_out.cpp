@@ -33,6 +33,7 @@ void bind_keep_out(py::module_& m) {
       .def_readonly("mean_without", &KeepOutEvidence::mean_without)
       .def_readonly("mean_with", &KeepOutEvidence::mean_with)
       .def_readonly("standard_error", &KeepOutEvidence::standard_error)
+      .def_readonly("extent", &KeepOutEvidence::extent)
       .def_property_readonly("in_the_way", [](const KeepOutEvidence& e) {
         return std::vector<bool>(e.in_the_way.begin(), e.in_the_way.end());
       })
@@ -54,7 +55,7 @@ void bind_keep_out(py::module_& m) {
       }, py::arg("xyz"), py::arg("centre"), py::arg("radius"), py::arg("top") = INFINITY,
       "A copy of xyz (T, 3) with its detour round centre straightened, and the number of samples moved.");
   s.def("judge_keep_out", &judge_keep_out, py::arg("demos"), py::arg("held_out"), py::arg("centres"),
-        py::arg("top") = INFINITY);
+        py::arg("top") = INFINITY, py::arg("extent") = 0.0);
 }
 
 }  // namespace genlfd::bindings

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -128,7 +129,7 @@ int straighten_detour(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& ce
 }
 
 KeepOutEvidence judge_keep_out(const std::vector<Eigen::MatrixXd>& demos, const std::vector<Eigen::MatrixXd>& held_out,
-                               const std::vector<Eigen::Vector2d>& centres, double top) {
+                               const std::vector<Eigen::Vector2d>& centres, double top, double extent) {
   const size_t M = demos.size();
   if (M < 3) throw InvalidInput("judge_keep_out: needs at least 3 demonstrations, got " + std::to_string(M));
   if (held_out.size() != M || centres.size() != M)
@@ -136,23 +137,32 @@ KeepOutEvidence judge_keep_out(const std::vector<Eigen::MatrixXd>& demos, const 
                        std::to_string(held_out.size()) + " held-out reproductions and " +
                        std::to_string(centres.size()) + " centres");
   KeepOutEvidence e;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<size_t> seen;  // the scenes the object is in (a NaN centre: not seen there)
   for (size_t m = 0; m < M; ++m) {
     if (held_out[m].rows() != demos[m].rows())
       throw InvalidInput("judge_keep_out: demonstration " + std::to_string(m) + " has " +
                          std::to_string(demos[m].rows()) + " samples, its held-out reproduction " +
                          std::to_string(held_out[m].rows()));
-    e.demo_approach.push_back(closest_approach(demos[m], centres[m], top));
-    e.held_out_approach.push_back(closest_approach(held_out[m], centres[m], top));
+    const bool here = centres[m].allFinite();
+    if (here) seen.push_back(m);
+    e.demo_approach.push_back(here ? closest_approach(demos[m], centres[m], top) : nan);
+    e.held_out_approach.push_back(here ? closest_approach(held_out[m], centres[m], top) : nan);
   }
-  // A demonstration that passed over the object shows no clearance beside it: nothing to learn.
-  if (std::any_of(e.demo_approach.begin(), e.demo_approach.end(), [](double d) { return !std::isfinite(d); }))
+  e.in_the_way.assign(M, 0);
+  e.error_without.assign(M, nan);
+  e.error_with.assign(M, nan);
+  // A demonstration that passed over the object shows no clearance beside it: nothing to learn;
+  // nor do fewer than three scenes with the object in them.
+  if (seen.size() < 3 || std::any_of(seen.begin(), seen.end(), [&](size_t m) { return !std::isfinite(e.demo_approach[m]); }))
     return e;
-  e.radius = *std::min_element(e.demo_approach.begin(), e.demo_approach.end());
-  for (size_t m = 0; m < M; ++m) e.in_the_way.push_back(e.held_out_approach[m] < e.radius);
+  e.radius = INFINITY;
+  for (size_t m : seen) e.radius = std::min(e.radius, e.demo_approach[m]);
+  for (size_t m : seen) e.in_the_way[m] = e.held_out_approach[m] < e.radius;
   // Each in-the-way demonstration's side: the unit direction from the centre to the middle of the
   // stretch that went round (its samples within a quarter more than its closest approach).
   std::vector<Eigen::Vector2d> went(M, Eigen::Vector2d::Zero());
-  for (size_t m = 0; m < M; ++m) {
+  for (size_t m : seen) {
     if (!e.in_the_way[m]) continue;
     Eigen::Vector2d sum = Eigen::Vector2d::Zero();
     for (Eigen::Index i = 0; i < demos[m].rows(); ++i) {
@@ -164,49 +174,54 @@ KeepOutEvidence judge_keep_out(const std::vector<Eigen::MatrixXd>& demos, const 
   auto side_without = [&](size_t skip) {
     Eigen::Vector2d sum = Eigen::Vector2d::Zero();
     int n = 0;
-    for (size_t o = 0; o < M; ++o)
+    for (size_t o : seen)
       if (o != skip && e.in_the_way[o]) sum += went[o], ++n;
     return n ? Eigen::Vector2d(sum / n) : Eigen::Vector2d::Zero();
   };
   e.side = side_without(M);
-  std::vector<double> gain;
-  for (size_t m = 0; m < M; ++m) {
+  for (size_t m : seen) {
     // The radius and side of fold m come from the other demonstrations only.
     double r = INFINITY;
-    for (size_t o = 0; o < M; ++o)
+    for (size_t o : seen)
       if (o != m) r = std::min(r, e.demo_approach[o]);
     Eigen::MatrixXd xy = held_out[m].leftCols(3);
     keep_out(xy, centres[m], r, top, side_without(m));
-    e.error_without.push_back(metrics::d_total(held_out[m].leftCols(2), demos[m].leftCols(2)));
-    e.error_with.push_back(metrics::d_total(xy, demos[m].leftCols(2)));
-    gain.push_back(e.error_without.back() - e.error_with.back());
+    e.error_without[m] = metrics::d_total(held_out[m].leftCols(2), demos[m].leftCols(2));
+    e.error_with[m] = metrics::d_total(xy, demos[m].leftCols(2));
   }
-  const double n = static_cast<double>(M);
-  e.mean_without = std::accumulate(e.error_without.begin(), e.error_without.end(), 0.0) / n;
-  e.mean_with = std::accumulate(e.error_with.begin(), e.error_with.end(), 0.0) / n;
+  const double n = static_cast<double>(seen.size());
+  for (size_t m : seen) e.mean_without += e.error_without[m] / n, e.mean_with += e.error_with[m] / n;
   const double mean_gain = e.mean_without - e.mean_with;
   double ss = 0;
-  for (double g : gain) ss += (g - mean_gain) * (g - mean_gain);
+  for (size_t m : seen) ss += (e.error_without[m] - e.mean_without) * (e.error_without[m] - e.mean_without);
   e.standard_error = std::sqrt(ss / (n - 1)) / std::sqrt(n);
   // The evidence for an obstacle is that held-out reproductions enter where no demonstration
   // went: kept when they did so in two folds at least and the keep-out does not make them
-  // measurably worse (its mean gain above minus one standard error). A lone fold takes its radius
-  // and side from demonstrations the object was not in the way of, so it is no evidence
-  // (measured: a flat card beside a handover board, in the way of one demonstration, was kept
-  // with a 0.21 m circle). A gain had to be positive before (above 0.1 mm): on the thesis's
-  // obstacleavoid photos the board stood in the way of every held-out path of folds 1-3 and the
-  // keep-out changed their error by -0.49, +0.08 and -0.37 mm (standard errors 0.81, 0.78,
-  // 0.66), so it was dropped and two of those paths crossed the board; d_total at equal t hardly
-  // sees a path that runs through an object every demonstration went round.
-  e.kept = mean_gain > -e.standard_error && std::count(e.in_the_way.begin(), e.in_the_way.end(), 1) >= 2;
+  // measurably worse: the mean held-out error with it no more than one standard error of the
+  // held-out errors above the mean without it (the uncertainty of the judge itself). A lone fold
+  // takes its radius and side from demonstrations the object was not in the way of, so it is no
+  // evidence (measured: a flat card beside a handover board, in the way of one demonstration, was
+  // kept with a 0.21 m circle). On the thesis's obstacleavoid photos the board stood in the way of
+  // every held-out path of folds 1-3 and the keep-out changed their error by -0.49, +0.08 and
+  // -0.37 mm: noise beside the folds' spread, and without it two of those paths crossed the board
+  // (d_total at equal t hardly sees a path that runs through an object every demonstration went
+  // round). The standard error of the per-fold gain was the yardstick before: with one fold
+  // changed it equals the mean gain's size whatever the harm, so a 2 cm card in two sorting
+  // scenes, whose keep-out tripled the held-out error (8.1 -> 25.7 mm), was kept.
+  e.kept = mean_gain >= -e.standard_error && std::count(e.in_the_way.begin(), e.in_the_way.end(), 1) >= 2;
+  // A teacher who came nearer the centre than the object's own keypoints reach went over it, or
+  // through a group that is no solid object (the robot's base and the table seen as one: 46
+  // keypoints, 2 cm clearance, on the workcell's obstacle task).
+  e.extent = extent;
   // The clearance kept is the one the teacher showed where the object was in the way: the mean
   // of those demonstrations' closest approaches (the least of all is the judgement's, above).
   double sum = 0;
   int count = 0;
-  for (size_t m = 0; m < M; ++m)
+  for (size_t m : seen)
     if (e.in_the_way[m]) sum += e.demo_approach[m], ++count;
   if (count) e.clearance = sum / count;
   else e.clearance = e.radius;
+  if (e.clearance <= extent) e.kept = false;
   return e;
 }
 

@@ -106,22 +106,31 @@ def _demonstrations(paths, poses, specs, yaw_order: int = 0):
             for path, pose in zip(paths, poses)]
 
 
+def max_missing(n_images: int) -> int:
+    """Training images a candidate frame may be missing from: a quarter of them (rounded down).
+    An object at the image's edge, or hidden, in a few demonstrations can then still be an
+    obstacle; the relevant frames are chosen among the frames seen in every image."""
+    return n_images // 4
+
+
 def image_candidates(tr, detector: str = "sift", rule: str = "tolerance"):
-    """Candidate frames and groups of a training set; keypoints at their depth when every image has
-    one. Returns (frames, groups, use_depth, heights): heights (M, n) is each keypoint's world z
-    with depth, None without."""
+    """Candidate frames and groups of a training set (frames missing from up to
+    :func:`max_missing` images among them); keypoints at their depth when every image has one.
+    Returns (frames, groups, use_depth, heights): heights (M, n) is each keypoint's world z with
+    depth (NaN where not seen), None without."""
     from genlfd.frames_from_images import CandidateFrames
 
-    frames = CandidateFrames.from_images(tr.images, tr.camera, detector)
+    frames = CandidateFrames.from_images(tr.images, tr.camera, detector, max_missing=max_missing(len(tr)))
     use_depth = tr.depth is not None and all(d is not None for d in tr.depth)
     heights = None
     if use_depth:
-        heights = np.empty(frames.angles.shape)
+        heights = np.full(frames.angles.shape, np.nan)
         for m, depth in enumerate(tr.depth):
-            kf = tr.camera.keypoint_frames(frames.pixels[m], frames.keypoint_angles_deg[m], depth_image=depth)
-            frames.positions[m] = kf[:, :2]
-            heights[m] = kf[:, 2]
-            frames.angles[m] = kf[:, 3]
+            s = frames.seen[m]
+            kf = tr.camera.keypoint_frames(frames.pixels[m][s], frames.keypoint_angles_deg[m][s], depth_image=depth)
+            frames.positions[m][s] = kf[:, :2]
+            heights[m][s] = kf[:, 2]
+            frames.angles[m][s] = kf[:, 3]
     return frames, frames.group(rule), use_depth, heights
 
 
@@ -273,14 +282,21 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
             others = [FrameSpec(n, "known") for n in tr.known_frames if n not in {s.name for s in specs}]
             candidates = [(o, (0.0, 0.0), np.array([np.asarray(tr.known_frames[o.name][m], float)[[0, 1, 3]]
                                                     for m in range(len(tr))]),
-                           float("inf")) for o in others]
+                           float("inf"), 0.0) for o in others]
         else:
+            # Every other group is a candidate, also one on an object missing from some training
+            # images (at the image's edge): those scenes are left out of its judgement.
             used = {s.group for s in specs if s.kind == "group"}
-            candidates = [(FrameSpec(f"g{g}", "group", group=g), np.asarray(groups.offsets[g])[:, :2].mean(axis=0),
-                           groups.lead_poses([g])[:, 0],
-                           float(np.median(heights[:, groups.members[g]].max(axis=1))) if heights is not None
-                           else float("inf"))
-                          for g in _kept_groups(cand, groups, choices["min_group_size"]["value"]) if g not in used]
+            size = choices["min_group_size"]["value"]
+            others = [g for g in _kept_groups(cand, groups, size) + _kept_groups(cand, groups, size, complete=False)
+                      if g not in used]
+            candidates = []
+            for g in others:
+                offsets = np.asarray(groups.offsets[g])[:, :2]
+                centre = offsets.mean(axis=0)
+                candidates.append((FrameSpec(f"g{g}", "group", group=g), centre, groups.lead_poses([g])[:, 0],
+                                   _top(heights, groups.members[g]),
+                                   float(np.linalg.norm(offsets - centre, axis=1).max())))
         obstacles, summary["obstacle_choice"], detours = _find_obstacles(model, paths, poses, specs, n_components,
                                                                          seed, candidates)
         if detours:
@@ -312,7 +328,8 @@ def _find_obstacles(kind: str, paths, poses, specs, n_components: int, seed: int
     demonstration is reproduced by the model fitted without it, and a candidate whose keep-out
     brings those held-out paths closer to the demonstrations becomes an :class:`Obstacle`.
 
-    ``candidates``: (FrameSpec, centre in the lead frame, lead poses (M, 3), top) each. Returns
+    ``candidates``: (FrameSpec, centre in the lead frame, lead poses (M, 3) with NaN rows where it is
+    not seen, top, extent: how far its keypoints reach from the centre) each. Returns
     (obstacles, a table of every candidate's evidence for the summary, the detours to look for:
     (demonstration index, a kept obstacle's world centre there, its radius, its top))."""
     if not candidates:
@@ -329,19 +346,30 @@ def _find_obstacles(kind: str, paths, poses, specs, n_components: int, seed: int
         held.append(regress(TaskModel(fitted, given, "known"), poses[m])[:, 1:4])
     demos = [np.ascontiguousarray(p[:, 1:4]) for p in paths]
     found, table, detours = [], [], []
-    for spec, centre, leads, top in candidates:
+    for spec, centre, leads, top, extent in candidates:
         origin = K.KeepOut([float(v) for v in centre], 0.0)
-        centres = [origin.world_centre(lead) for lead in leads]
-        e = K.judge_keep_out(demos, held, centres, top)
+        centres = [origin.world_centre(lead) if np.all(np.isfinite(lead)) else np.full(2, np.nan) for lead in leads]
+        e = K.judge_keep_out(demos, held, centres, top, extent)
         table.append({"frame": spec.name, "kept": bool(e.kept), "clearance_m": float(e.clearance),
+                      "extent_m": float(extent), "seen_in": int(np.isfinite(leads[:, 0]).sum()),
                       "top_m": float(top) if np.isfinite(top) else None, "in_the_way": list(e.in_the_way),
                       "held_out_d_total": float(e.mean_without), "with_keep_out": float(e.mean_with),
-                      "gain_standard_error": float(e.standard_error)})
+                      "held_out_standard_error": float(e.standard_error)})
         if e.kept:
             found.append(Obstacle(spec, tuple(float(v) for v in centre), float(e.clearance), float(top),
                                   tuple(float(v) for v in e.side)))
             detours += [(m, centres[m], float(e.clearance), float(top)) for m in range(len(paths))]
     return found, table, detours
+
+
+def _top(heights, members) -> float:
+    """An object's top: the median over the images it is seen in of its highest keypoint
+    (``heights`` (M, n) with NaN where a keypoint is not seen; None without depth: unknown, inf)."""
+    if heights is None:
+        return float("inf")
+    h = heights[:, members]
+    seen = np.isfinite(h).any(axis=1)
+    return float(np.median(np.nanmax(h[seen], axis=1)))
 
 
 def _without_detours(paths, detours) -> list:
@@ -351,6 +379,8 @@ def _without_detours(paths, detours) -> list:
     out = [np.array(p, float) for p in paths]
     moved = set()
     for m, centre, radius, top in detours:
+        if not np.all(np.isfinite(centre)):  # the obstacle was not seen in that scene
+            continue
         out[m][:, 1:4], n = _genlfd.keep_out.straighten_detour(np.ascontiguousarray(out[m][:, 1:4]), centre, radius,
                                                                top)
         if n:
@@ -420,10 +450,11 @@ def _relevant_frames(paths, all_poses, specs, k, frame_model: str, n_components:
     return _FrameChoice(list(specs), list(all_poses), decided, info, score)
 
 
-def _kept_groups(cand, groups, min_group_size: int) -> list:
+def _kept_groups(cand, groups, min_group_size: int, complete: bool = True) -> list:
     """The groups of >= ``min_group_size`` members whose leads are candidates, at most
-    :data:`MAX_LEADS`, strongest lead first."""
-    keep = [g for g in range(groups.n_groups) if groups.sizes[g] >= min_group_size]
+    :data:`MAX_LEADS`, strongest lead first: those seen in every image (``complete``, the
+    candidates for the relevant frames) or those that are not (candidates for obstacles only)."""
+    keep = [g for g in range(groups.n_groups) if groups.sizes[g] >= min_group_size and groups.complete[g] == complete]
     return sorted(keep, key=lambda g: -cand.mean_responses[groups.leads[g]])[:MAX_LEADS]
 
 

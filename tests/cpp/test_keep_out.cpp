@@ -20,6 +20,29 @@ Eigen::MatrixXd line(double y0, double z = 0.1, int T = 41, double x0 = -1.0, do
   return p;
 }
 
+// Five demonstrations along x; an obstacle on the line in three (the teacher goes round at
+// kClear on the -y side, its learnt side), beside it in two. The held-out reproductions run
+// straight, as a model that averaged the detours away would.
+constexpr double kClear = 0.15;
+constexpr double kXs[] = {-0.4, 0.3, 0.0, 0.5, -0.2};
+struct Scenes {
+  std::vector<Eigen::MatrixXd> demos, held;
+  std::vector<Eigen::Vector2d> obstacle;
+};
+Scenes five_scenes() {
+  Scenes s;
+  const bool in_way[] = {true, false, true, true, false};
+  for (int m = 0; m < 5; ++m) {
+    const Eigen::Vector2d c(kXs[m], in_way[m] ? 0.0 : -0.4);
+    Eigen::MatrixXd d = line(0.0);
+    if (in_way[m]) keep_out(d, c, kClear, INFINITY, Eigen::Vector2d(0.0, -1.0));
+    s.demos.push_back(d);
+    s.held.push_back(line(0.0));
+    s.obstacle.push_back(c);
+  }
+  return s;
+}
+
 }  // namespace
 
 TEST_CASE("keep_out moves a stretch inside the circle onto the minor arc, in order, on the side it runs") {
@@ -89,23 +112,11 @@ TEST_CASE("KeepOut::world_centre turns the centre with its lead") {
 }
 
 TEST_CASE("judge_keep_out keeps an object the demonstrations went round, drops one they never met") {
-  // Five demonstrations along x; an obstacle on the line in three (the teacher goes round at 0.15
-  // on the -y side, its learnt side), beside it in two. The held-out reproductions run straight,
-  // as a model that averaged the detours away would.
-  const double clear = 0.15;
-  std::vector<Eigen::MatrixXd> demos, held;
-  std::vector<Eigen::Vector2d> obstacle, far;
-  const double xs[] = {-0.4, 0.3, 0.0, 0.5, -0.2};
-  const bool in_way[] = {true, false, true, true, false};
-  for (int m = 0; m < 5; ++m) {
-    const Eigen::Vector2d c(xs[m], in_way[m] ? 0.0 : -0.4);
-    Eigen::MatrixXd d = line(0.0);
-    if (in_way[m]) keep_out(d, c, clear, INFINITY, Eigen::Vector2d(0.0, -1.0));
-    demos.push_back(d);
-    held.push_back(line(0.0));
-    obstacle.push_back(c);
-    far.emplace_back(xs[m], 2.0);
-  }
+  const auto [demos, held, obstacle] = five_scenes();
+  const double clear = kClear;
+  const double* xs = kXs;
+  std::vector<Eigen::Vector2d> far;
+  for (int m = 0; m < 5; ++m) far.emplace_back(xs[m], 2.0);
   const KeepOutEvidence e = judge_keep_out(demos, held, obstacle);
   CHECK(e.kept);
   CHECK(e.radius == Approx(clear));
@@ -131,6 +142,33 @@ TEST_CASE("judge_keep_out keeps an object the demonstrations went round, drops o
   // A low object (top 0.05) under a path at 0.1: nothing beside it to learn.
   CHECK_FALSE(judge_keep_out(demos, held, obstacle, -0.2).kept);
   CHECK_THROWS_AS(judge_keep_out({demos[0], demos[1]}, {held[0], held[1]}, {obstacle[0], obstacle[1]}), InvalidInput);
+}
+
+TEST_CASE("judge_keep_out leaves out the scenes an object was not seen in, as if they were not there") {
+  // The five scenes of the first case plus a sixth in which the object was not seen (NaN centre,
+  // a partly seen frame): its path went straight through where the object would be. Judged on
+  // all six, the evidence is that of the five alone, and the sixth is not in the way.
+  auto [demos, held, centres] = five_scenes();
+  const KeepOutEvidence five = judge_keep_out(demos, held, centres);
+  demos.push_back(line(0.0));
+  held.push_back(line(0.0));
+  centres.emplace_back(NAN, NAN);
+  const KeepOutEvidence six = judge_keep_out(demos, held, centres);
+  CHECK(six.kept == five.kept);
+  CHECK(six.kept);
+  CHECK(six.clearance == Approx(five.clearance));
+  CHECK(six.mean_with == Approx(five.mean_with));
+  CHECK(six.mean_without == Approx(five.mean_without));
+  CHECK(six.standard_error == Approx(five.standard_error));
+  CHECK(six.side.isApprox(five.side, 1e-12));
+  CHECK(six.in_the_way == std::vector<char>{1, 0, 1, 1, 0, 0});
+  CHECK(std::isnan(six.demo_approach[5]));
+  CHECK(std::isnan(six.error_with[5]));
+  // Seen in two scenes only: no evidence.
+  for (int m = 0; m < 3; ++m) centres[m] = Eigen::Vector2d(NAN, NAN);
+  const KeepOutEvidence two = judge_keep_out(demos, held, centres);
+  CHECK_FALSE(two.kept);
+  CHECK(two.in_the_way == std::vector<char>(6, 0));
 }
 
 TEST_CASE("judge_keep_out drops a circle the held-out paths entered when keeping them out makes them worse") {

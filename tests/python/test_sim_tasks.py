@@ -211,3 +211,51 @@ def test_training_finds_the_obstacle_and_the_teachers_clearance_from_known_frame
     assert np.hypot(path[:, 1] - o.x, path[:, 2] - o.y).min() >= obstacle.radius - 1e-9
     free = regress(task_model, leads)  # not told of the obstacle: the model's own path
     assert np.hypot(free[:, 1] - o.x, free[:, 2] - o.y).min() < obstacle.radius
+
+
+def test_an_obstacle_missing_from_a_training_image_is_still_found_from_the_camera(tmp_path):
+    """Seed 1's ten two-obstacles demonstrations: obstacle2 runs off the first image (its top face
+    rows -25 to 142), so no keypoint on it is seen in every image, and it stands in the way of two
+    demonstrations. Its partly seen frames (genlfd/matching.hpp) make a group, and training keeps
+    out of it, beside the other obstacle, while the relevant frames stay on the cube and the box."""
+    from genlfd.demos import load_demonstrations
+    from genlfd.pipeline import image_candidates, train
+    from genlfd.sim.teacher import record_demonstrations
+
+    folder = tmp_path / "demos"
+    record_demonstrations(get_task("two-obstacles"), folder, 10, seed=1)
+    tr = load_demonstrations(folder).training_set()
+    frames, groups, _, _ = image_candidates(tr)
+    assert frames.complete[:int(frames.complete.sum())].all()  # the complete frames come first
+    assert not frames.complete.all()
+
+    def on(group, name):  # the group's lead within 6 cm of the object's centre wherever it is seen
+        lead = groups.lead_poses([group])[:, 0]
+        true = np.array([tr.known_frames[name][m][:2] for m in range(len(tr))])
+        seen = np.isfinite(lead[:, 0])
+        return seen.sum() >= len(tr) - 2 and np.hypot(*(lead[seen, :2] - true[seen]).T).max() < 0.06
+
+    complete_on_obstacle2 = [g for g in range(groups.n_groups) if groups.complete[g] and on(g, "obstacle2")]
+    assert complete_on_obstacle2 == []  # the reason it was never found before
+    task_model, summary = train(folder, seed=1)
+    assert summary["dropped_inconsistent"] == {}  # so its groups are the ones above
+    kept = {o.frame.group: o for o in task_model.obstacles}
+    assert any(on(g, "obstacle2") and not groups.complete[g] for g in kept), summary["obstacle_choice"]
+    assert any(on(g, "obstacle") for g in kept)
+    relevant = [s.group for s in task_model.frames if s.kind == "group"]
+    assert all(groups.complete[g] for g in relevant)
+    assert sorted(n for g in relevant for n in ("cube", "box") if on(g, n)) == ["box", "cube"]
+    # The model file keeps the partly seen frames (keypoint index -1, NaN where not seen), and the
+    # loaded model finds the obstacles in an image as the trained one does.
+    from genlfd import TaskModel
+    from genlfd.pipeline import reproduce
+
+    task_model.save(tmp_path / "two.model")
+    loaded = TaskModel.load(tmp_path / "two.model")
+    ds = load_demonstrations(folder)
+    image, depth = ds.images[-1], ds.depth[-1]
+    a, found_a = reproduce(task_model, image=image, depth=depth)
+    b, found_b = reproduce(loaded, image=image, depth=depth)
+    np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(found_a.obstacles, found_b.obstacles)
+    assert np.isfinite(found_a.obstacles).all()  # both obstacles are in the validation scene

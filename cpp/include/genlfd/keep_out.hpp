@@ -88,28 +88,37 @@ struct KeepOutEvidence {
   double clearance = 0.0;
   /// KeepOut::side from the demonstrations the object was in the way of.
   Eigen::Vector2d side = Eigen::Vector2d::Zero();
-  /// Per demonstration: its own closest approach, and its held-out reproduction's.
+  /// Per demonstration: its own closest approach, and its held-out reproduction's (NaN where the
+  /// object was not seen).
   std::vector<double> demo_approach, held_out_approach;
   /// Per demonstration: d_total of the held-out reproduction without and with the keep-out (whose
   /// radius comes from the other demonstrations only).
   std::vector<double> error_without, error_with;
   double mean_without = 0.0, mean_with = 0.0;
-  double standard_error = 0.0;  ///< of the per-demonstration improvement
+  double standard_error = 0.0;  ///< of the held-out errors without the keep-out, over the folds
   /// Demonstrations whose held-out reproduction entered the circle: the object was in their way.
   std::vector<char> in_the_way;
-  /// An obstacle: it stood in the way of two held-out reproductions at least (they entered the
+  double extent = 0.0;  ///< as given: how far the object's keypoints reach from its centre
+  /// An obstacle: its clearance exceeds its extent, it stood in the way of two held-out
+  /// reproductions at least (they entered the
   /// circle no demonstration entered), and the keep-out does not make the held-out paths
-  /// measurably worse (mean gain above minus standard_error).
+  /// measurably worse (mean_with at most standard_error above mean_without).
   bool kept = false;
 };
 
 /// Judges one candidate object by leave-one-out validation.
 /// @param demos (T_m, 3: x, y, z) each demonstration's path
 /// @param held_out (T_m, 3) each demonstration's reproduction by a model fitted without it
-/// @param centres the object's centre in each demonstration's scene (world x, y)
+/// @param centres the object's centre in each demonstration's scene (world x, y); NaN where it
+/// was not seen (a partly seen frame, matching.hpp): that demonstration is left out of the
+/// judgement (its approaches and errors are NaN, it is not in the way); fewer than three scenes
+/// with the object are no evidence
 /// @param top the object's top (world z)
+/// @param extent how far the object's keypoints reach from its centre: a clearance no larger is
+/// no detour round it, so the object is not kept
 /// @throws InvalidInput if the counts or lengths disagree or fewer than 3 demonstrations are given
 KeepOutEvidence judge_keep_out(const std::vector<Eigen::MatrixXd>& demos, const std::vector<Eigen::MatrixXd>& held_out,
-                               const std::vector<Eigen::Vector2d>& centres, double top = INFINITY);
+                               const std::vector<Eigen::Vector2d>& centres, double top = INFINITY,
+                               double extent = 0.0);
 
 }  // namespace genlfd
