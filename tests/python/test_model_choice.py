@@ -185,6 +185,7 @@ class _Groups:
         self.sizes = np.array(sizes)
         self.n_groups = len(sizes)
         self.leads = np.arange(len(sizes))
+        self.complete = np.ones(len(sizes), bool)  # every group seen in every image
 
     def lead_poses(self, keep):
         return np.zeros((5, len(keep), 3))

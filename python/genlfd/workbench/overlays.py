@@ -55,6 +55,8 @@ def training_picture(bgr: np.ndarray, camera, *, keypoints: Optional[np.ndarray]
     out = np.ascontiguousarray(bgr.copy())
     if keypoints is not None:
         for k, (u, v) in enumerate(np.asarray(keypoints, float)):
+            if not (np.isfinite(u) and np.isfinite(v)):  # a partly seen frame, not seen in this image
+                continue
             g = int(group_of[k]) if group_of is not None else -1
             cv2.circle(out, (int(round(u)), int(round(v))), 3 if g >= 0 else 2, group_colour(g), -1, cv2.LINE_AA)
     if demonstrated is not None:
