@@ -1,4 +1,5 @@
 #include "genlfd/camera.hpp"
+#include "genlfd/pose.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -11,7 +12,6 @@
 namespace genlfd {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 std::string fmt(double x) {
   std::ostringstream s;

@@ -1,4 +1,5 @@
 #include "genlfd/keep_out.hpp"
+#include "genlfd/pose.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +13,6 @@
 namespace genlfd {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // The learnt side is taken where the stretch runs near the centre, so both arcs are alike: a far
 // arc much longer than the near one must be covered in the stretch's few samples, faster than an
 // arm follows (measured: the tracking error of the workcell's arm reached decimetres).

@@ -1,4 +1,5 @@
 #include "genlfd/olf.hpp"
+#include "genlfd/pose.hpp"
 
 #include <Eigen/Eigenvalues>
 
@@ -13,7 +14,7 @@ namespace genlfd {
 void OLFOptions::validate() const {
   if (!std::isfinite(eigen_ratio) || eigen_ratio < 1.0)
     throw InvalidInput("OLF identifier: eigen_ratio must be a finite number >= 1, got " + std::to_string(eigen_ratio));
-  if (!std::isfinite(angle) || angle < 0.0 || angle > M_PI / 2)
+  if (!std::isfinite(angle) || angle < 0.0 || angle > kPi / 2)
     throw InvalidInput("OLF identifier: angle must be in [0, pi/2] radians, got " + std::to_string(angle));
   if (!std::isfinite(coverage) || coverage < 0.0 || coverage > 1.0)
     throw InvalidInput("OLF identifier: coverage must be in [0, 1], got " + std::to_string(coverage));

@@ -1,5 +1,6 @@
 // Held-out predictive densities shared by the held-out OLF criteria (olf_predictive.hpp).
 #include "olf_predictive.hpp"
+#include "genlfd/pose.hpp"
 
 #include <Eigen/LU>
 
@@ -9,7 +10,6 @@
 namespace genlfd::detail {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 // Held-out log-likelihood of every demonstration m at every step t (M x T) under a bivariate

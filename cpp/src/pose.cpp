@@ -5,7 +5,6 @@
 namespace genlfd {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 }
 
 double wrap_angle(double a) {

@@ -1,4 +1,5 @@
 #include "genlfd/ring_model.hpp"
+#include "genlfd/pose.hpp"
 
 #include <cmath>
 #include <string>
@@ -68,8 +69,8 @@ void RingModel::predict(const Eigen::Ref<const Eigen::RowVectorXd>& t, Eigen::Ro
 
 double ring_normaliser(double mu, double sigma) {
   const double s2 = sigma * sigma;
-  return 2.0 * M_PI *
-         (s2 * std::exp(-mu * mu / (2.0 * s2)) + mu * sigma * std::sqrt(M_PI / 2.0) * (1.0 + std::erf(mu / (sigma * M_SQRT2))));
+  return 2.0 * kPi *
+         (s2 * std::exp(-mu * mu / (2.0 * s2)) + mu * sigma * std::sqrt(kPi / 2.0) * (1.0 + std::erf(mu / (sigma * std::sqrt(2.0)))));
 }
 
 Eigen::VectorXd RingModel::density(const Eigen::Ref<const Eigen::Matrix2Xd>& local_xy, double t) const {

@@ -11,11 +11,11 @@
 
 #include "genlfd/errors.hpp"
 #include "genlfd/olf.hpp"
+#include "genlfd/pose.hpp"
 
 using namespace genlfd;
 
 namespace {
-const double kPi = 3.14159265358979323846;
 const int kT = 40;
 
 // The local curve X(s) = (0.05 + 0.5 s, 0.1 s^2), s = (t + 1) / T, turned by `placement` about `b`,

@@ -24,8 +24,6 @@ using Catch::Matchers::Contains;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // The two-frame task with a height and a gripper column: (t, x, y, z, g).
 TPGMM fitted_five_column_model(int K = 4) {
   auto demos = testing::two_frame_demos(5, 7);

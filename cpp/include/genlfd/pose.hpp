@@ -10,6 +10,9 @@
 
 namespace genlfd {
 
+/// pi, once for the library (M_PI is not standard C++17).
+inline constexpr double kPi = 3.14159265358979323846;
+
 /// The angle in (-pi, pi].
 double wrap_angle(double a);
 

@@ -1,4 +1,5 @@
 #include "genlfd/groups.hpp"
+#include "genlfd/pose.hpp"
 
 #include "genlfd/errors.hpp"
 
@@ -13,7 +14,6 @@
 namespace genlfd::vision {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 struct DisjointSets {
   std::vector<int> parent;

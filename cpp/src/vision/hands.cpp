@@ -1,4 +1,5 @@
 #include "genlfd/hands.hpp"
+#include "genlfd/pose.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +13,6 @@ namespace genlfd {
 namespace {
 
 constexpr double kReferencePixels = 912.0 * 1216.0;  // the thesis images the thresholds were set on
-constexpr double kPi = 3.14159265358979323846;
 
 void require_bgr(const cv::Mat& bgr) {
   if (bgr.empty()) throw InvalidInput("hand detector: the image is empty");

@@ -1,4 +1,5 @@
 #include "genlfd/keypoints.hpp"
+#include "genlfd/pose.hpp"
 
 #include "genlfd/errors.hpp"
 
@@ -82,7 +83,6 @@ cv::Mat to_grey(const cv::Mat& image, const std::string& what) {
 
 void refine_keypoint_angles(const cv::Mat& grey8, const Eigen::MatrixX2d& pixels, const Eigen::VectorXd& sigmas,
                             Eigen::VectorXd& angles_deg) {
-  constexpr double kPi = 3.14159265358979323846;
   const int n = static_cast<int>(pixels.rows());
   if (n == 0) return;
   cv::Mat grey;

@@ -1,4 +1,5 @@
 #include "genlfd/localisation.hpp"
+#include "genlfd/pose.hpp"
 
 #include "genlfd/errors.hpp"
 
@@ -16,7 +17,6 @@
 namespace genlfd::vision {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 struct Fit {
   double x = 0, y = 0, theta = 0;

@@ -1,4 +1,5 @@
 #include "genlfd/task_model.hpp"
+#include "genlfd/pose.hpp"
 
 #include "genlfd/errors.hpp"
 #include "genlfd/hands.hpp"
@@ -17,7 +18,6 @@
 namespace genlfd {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // The original's test-time Lowe ratio is strict; when it finds some object nowhere, one looser
 // match (with two agreeing members at least, so single chance matches cannot pass) follows: a
 // few-member group loses all its matches to the strict test on a differently lit image.
