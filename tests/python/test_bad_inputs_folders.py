@@ -221,6 +221,17 @@ def test_D32_inspect_draws_single_point_paths(scenes, tmp_path, capsys):
     assert any((tmp_path / "out").iterdir())
 
 
+def test_evaluate_from_a_folder_of_another_task_is_refused_before_anything_runs(scenes, capsys):
+    """Trained on one task's demonstrations and tested in another's scenes, every trial failed
+    without a word of why; the folder's task must be the one tested, and the message says which."""
+    from genlfd.cli import main
+
+    code = main(["evaluate", "--task", "sorting", "--from", str(scenes), "--trials", "1"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1, err  # no progress line before it
+    assert "holds demonstrations of 'scenes-seed3', not of 'sorting'" in err[0]
+
+
 @pytest.mark.parametrize("edits, fragment", [
     case("D33", index(identical), "all the same path"),
     case("D34", index(lambda d: (d.__setitem__("training", [1]), d.__setitem__("validation", [2]))),
@@ -233,6 +244,9 @@ def test_evaluate_from_a_folder_keeps_its_split_and_refuses_what_train_refuses(s
     from genlfd.cli import main
 
     bad = edited_folder(scenes, tmp_path / "bad", **edits)
+    # named as the task evaluate tests, so that what is refused is what train refuses
+    doc = json.loads((bad / "task.json").read_text())
+    (bad / "task.json").write_text(json.dumps({**doc, "name": "pick-and-place"}))
     code = main(["evaluate", "--from", str(bad), "--trials", "1"])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and "Traceback" not in "\n".join(err) and err[-1].startswith("genlfd evaluate: InvalidInput: ")

@@ -34,7 +34,7 @@ def register(subparsers) -> None:
     parser.add_argument("--demos", type=int, default=5,
                         help="training demonstrations to teach, as in teach and demo (default: %(default)s)")
     parser.add_argument("--from", dest="folder", type=Path, default=None, metavar="DIR",
-                        help="train on this recorded demonstration folder (its training split) instead of teaching")
+                        help="train on this demonstration folder recorded for --task (its training split) instead of teaching")
     parser.add_argument("--components", type=positive, default=None,
                         help="TP-GMM components K (default: chosen on held-out demonstrations, as genlfd train does)")
     parser.add_argument("--model", choices=("tpgmm", "ring"), default=None,

@@ -16,7 +16,7 @@ from genlfd.errors import InvalidInput
 from genlfd.sim.evaluation import FAILURES, evaluate
 from genlfd.sim.progress import ProgressBar
 from genlfd.sim.scene import Scene
-from genlfd.sim.tasks import get_task
+from genlfd.sim.tasks import TASKS, get_task
 from genlfd.sim.teacher import record_demonstrations
 
 N_DEMOS = 5
@@ -193,6 +193,19 @@ def _contenders_total(frames: str) -> int:
     return 3 if frames == "image" else 2
 
 
+def _check_folder_task(folder, task_name: str) -> None:
+    """A recorded folder must hold demonstrations of the task its model is tested on: trained on
+    pick-and-place demonstrations and tested on sorting scenes, every trial failed without a word
+    of why."""
+    from genlfd.demos import load_demonstrations
+
+    name = load_demonstrations(folder).name
+    if name != task_name:
+        raise InvalidInput(f"{folder} holds demonstrations of {name!r}, not of {task_name!r}: "
+                           + (f"give --task {name}" if name in TASKS else
+                              "evaluate tests a task of the simulated workcell on demonstrations of that task"))
+
+
 def run_evaluate(task_name: str, trials: int, seed: int, demos_folder=None, n_demos: int = N_DEMOS,
                  n_components: Optional[int] = None, show_progress: bool = True, model: Optional[str] = None,
                  frames: str = "image", jobs: int = 1) -> dict:
@@ -201,6 +214,8 @@ def run_evaluate(task_name: str, trials: int, seed: int, demos_folder=None, n_de
     import tempfile
 
     task = get_task(task_name)
+    if demos_folder is not None:  # before any progress line, so a wrong folder's message stands alone
+        _check_folder_task(demos_folder, task_name)
     bar = ProgressBar((0 if demos_folder else n_demos) + 1 + _contenders_total(frames) * trials, enabled=show_progress)
     scene = Scene(objects=task.bodies)
     tmp = None
