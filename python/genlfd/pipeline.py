@@ -325,8 +325,9 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
 
 def _find_obstacles(kind: str, paths, poses, specs, n_components: int, seed: int, candidates) -> tuple:
     """The candidates the demonstrations kept out of (``genlfd::judge_keep_out``): each
-    demonstration is reproduced by the model fitted without it, and a candidate whose keep-out
-    brings those held-out paths closer to the demonstrations becomes an :class:`Obstacle`.
+    demonstration is reproduced by the model fitted without it, and a candidate whose circle two
+    of those held-out paths enter, wider than the object's own keypoints, and whose keep-out does
+    not make them measurably worse becomes an :class:`Obstacle` (the rule: keep_out.hpp).
 
     ``candidates``: (FrameSpec, centre in the lead frame, lead poses (M, 3) with NaN rows where it is
     not seen, top, extent: how far its keypoints reach from the centre) each. Returns
@@ -386,7 +387,6 @@ def _without_detours(paths, detours) -> list:
         if n:
             moved.add(m)
     return out, sorted(moved)
-    return out
 
 
 def _refuse_identical(paths, tr, folder) -> None:
