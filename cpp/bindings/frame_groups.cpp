@@ -6,6 +6,9 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <array>
+#include <optional>
+
 #include "common.hpp"
 
 namespace genlfd::bindings {
@@ -39,6 +42,11 @@ void bind_frame_groups(py::module_& root) {
       .def_readonly("group_of", &FrameGroups::group_of)
       .def_readonly("offsets", &FrameGroups::offsets)
       .def_readonly("offset_spread_m", &FrameGroups::offset_spread_m)
+      .def_readonly("heights_m", &FrameGroups::heights_m)
+      .def_property_readonly("parallax",
+                             [](const FrameGroups& g) {
+                               return std::array<double, 3>{g.parallax.x, g.parallax.y, g.parallax.height};
+                             })
       .def_readonly("rule", &FrameGroups::rule)
       .def_readonly("epsilon", &FrameGroups::epsilon)
       .def_readonly("truncated", &FrameGroups::truncated)
@@ -48,7 +56,8 @@ void bind_frame_groups(py::module_& root) {
   m.def(
       "group_frames",
       [](const PlanarPoses& poses, const Eigen::VectorXd& responses, const std::string& rule, double max_distance_std_m,
-         double max_angle_std_deg, double eps_start, double eps_step, double eps_max, int max_leads) {
+         double max_angle_std_deg, double eps_start, double eps_step, double eps_max, int max_leads,
+         std::optional<std::array<double, 3>> parallax) {
         GroupOptions o;
         if (rule == "tolerance")
           o.rule = GroupRule::Tolerance;
@@ -62,6 +71,7 @@ void bind_frame_groups(py::module_& root) {
         o.eps_step = eps_step;
         o.eps_max = eps_max;
         o.max_leads = max_leads;
+        if (parallax) o.parallax = Parallax{(*parallax)[0], (*parallax)[1], (*parallax)[2]};
         py::gil_scoped_release release;
         return group_frames(poses, responses, o);
       },
@@ -69,7 +79,7 @@ void bind_frame_groups(py::module_& root) {
       py::arg("poses"), py::arg("responses"), py::arg("rule") = "tolerance",
       py::arg("max_distance_std_m") = kGroup.max_distance_std_m, py::arg("max_angle_std_deg") = kGroup.max_angle_std_deg,
       py::arg("eps_start") = kGroup.eps_start, py::arg("eps_step") = kGroup.eps_step, py::arg("eps_max") = kGroup.eps_max,
-      py::arg("max_leads") = kGroup.max_leads);
+      py::arg("max_leads") = kGroup.max_leads, py::arg("parallax") = py::none());
   m.def("relative_poses", &relative_poses, py::arg("poses"), py::arg("lead"), py::arg("member"));
   m.def("fitted_lead_poses", &fitted_lead_poses, py::arg("groups"), py::arg("poses"), py::arg("group"));
 

@@ -131,7 +131,7 @@ def image_candidates(tr, detector: str = "sift", rule: str = "tolerance"):
             frames.positions[m][s] = kf[:, :2]
             heights[m][s] = kf[:, 2]
             frames.angles[m][s] = kf[:, 3]
-    return frames, frames.group(rule), use_depth, heights
+    return frames, frames.group(rule, parallax=not use_depth), use_depth, heights
 
 
 def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, n_components: Optional[int] = None,

@@ -364,6 +364,86 @@ TEST_CASE("localisation: rigid fit from members, occluded lead inferred, hidden 
   CHECK_THROWS_WITH(loc.estimate(matches, world), Catch::Contains("group 0 (lead frame 0"));
 }
 
+TEST_CASE("parallax: one object's frames at two heights group once their height is fitted, and are found at it") {
+  // A camera centre H = 0.4 m above the plane, over (0.05, -0.02). Body 0 carries three frames
+  // on the plane and two 25 mm above it (a tray's floor and rim); body 1 moves on its own. A point
+  // h above the plane is seen on it at c + (b - c) H / (H - h): the rim frames drift 2-5 mm
+  // against the floor ones as the body moves, more than the 2 mm tolerance.
+  const Parallax par{0.05, -0.02, 0.40};
+  const double rim = 0.025;
+  const std::vector<double> heights = {0, 0, 0, rim, rim, 0};
+  const std::vector<std::pair<int, Eigen::Vector3d>> fr = {{0, {0, 0, 0}},          {0, {0.03, 0.01, 0.4}},
+                                                           {0, {-0.02, 0.03, -1.0}}, {0, {0.05, -0.04, 2.0}},
+                                                           {0, {-0.04, -0.05, 0.7}}, {1, {0, 0, 0}}};
+  std::vector<std::vector<Eigen::Vector3d>> bodies(2);
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<double> u(-0.15, 0.15), ang(-kPi, kPi);
+  for (auto& b : bodies)
+    for (int m = 0; m < 6; ++m) b.emplace_back(u(gen), u(gen), ang(gen));
+  const auto seen_on_plane = [&](const Eigen::Vector3d& body, int i) {
+    const Eigen::Vector2d c(par.x, par.y);
+    const Eigen::Vector2d b = body.head<2>() + Eigen::Rotation2Dd(body.z()) * fr[i].second.head<2>();
+    return Eigen::Vector2d(c + (b - c) * par.height / (par.height - heights[i]));
+  };
+  PlanarPoses p = rigid_poses(bodies, fr, 0.00005, 0.002, 3);
+  for (int m = 0; m < 6; ++m)
+    for (int i = 0; i < 6; ++i) {
+      const Eigen::Vector2d xy = seen_on_plane(bodies[fr[i].first][m], i);
+      p.x(m, i) += xy.x() - (bodies[fr[i].first][m].head<2>() +
+                             Eigen::Rotation2Dd(bodies[fr[i].first][m].z()) * fr[i].second.head<2>()).x();
+      p.y(m, i) += xy.y() - (bodies[fr[i].first][m].head<2>() +
+                             Eigen::Rotation2Dd(bodies[fr[i].first][m].z()) * fr[i].second.head<2>()).y();
+    }
+  Eigen::VectorXd resp(6);
+  resp << 0.9, 0.5, 0.4, 0.3, 0.2, 0.6;  // frame 0, on the plane, leads body 0
+
+  const FrameGroups plain = group_frames(p, resp);
+  CHECK(plain.n_groups() == 3);  // body 0 split in two, body 1
+  CHECK((plain.heights_m.array() == 0).all());
+
+  GroupOptions o;
+  o.parallax = par;
+  const FrameGroups g = group_frames(p, resp, o);
+  REQUIRE(g.n_groups() == 2);
+  REQUIRE(g.members[0] == std::vector<int>{0, 1, 2, 3, 4});
+  CHECK(g.members[1] == std::vector<int>{5});
+  for (int i = 0; i < 5; ++i) CHECK(g.heights_m[i] == Approx(heights[i]).margin(0.001));
+  CHECK(g.heights_m[5] == 0.0);  // body 1 needed no height
+  CHECK(g.offset_spread_m[0].maxCoeff() < 0.0005);
+
+  // The lead (on the plane) follows body 0 exactly, fitted from all five members at their heights.
+  const Eigen::MatrixX3d lead = fitted_lead_poses(g, p, 0);
+  for (int m = 0; m < 6; ++m) {
+    CHECK(lead(m, 0) == Approx(bodies[0][m].x()).margin(3e-4));
+    CHECK(lead(m, 1) == Approx(bodies[0][m].y()).margin(3e-4));
+  }
+
+  // A new scene where only the two rim frames are matched: the lead is found from them.
+  CandidateFrames cf;
+  cf.keypoint_index = Eigen::MatrixXi::Zero(6, 6);
+  cf.descriptors.assign(6, cv::Mat::zeros(6, 128, CV_32F));
+  cf.pixels.assign(6, Eigen::MatrixX2d::Zero(6, 2));
+  const Eigen::Vector3d body(0.14, 0.12, 1.2);
+  Eigen::MatrixX3d world(6, 3);
+  for (int i = 0; i < 6; ++i) {
+    const Eigen::Vector2d xy = seen_on_plane(body, i);
+    world.row(i) << xy.x(), xy.y(), wrap_angle(body.z() + fr[i].second.z());
+  }
+  Eigen::VectorXi matches(5);  // used members of group 0: frames 0..4 (lead first, by response)
+  matches << -1, -1, -1, 3, 4;
+  const Localisation found = Localiser(cf, g, p, {0}).estimate(matches, world);
+  CHECK(found.poses(0, 0) == Approx(body.x()).margin(5e-4));
+  CHECK(found.poses(0, 1) == Approx(body.y()).margin(5e-4));
+  // The control: the same members taken as on the plane put the lead millimetres off.
+  FrameGroups flat = g;
+  flat.heights_m.setZero();
+  const Localisation off = Localiser(cf, flat, p, {0}).estimate(matches, world);
+  CHECK(std::hypot(off.poses(0, 0) - body.x(), off.poses(0, 1) - body.y()) > 0.003);
+
+  o.parallax.height = -1;
+  CHECK_THROWS_AS(group_frames(p, resp, o), genlfd::InvalidInput);
+}
+
 TEST_CASE("keypoint world poses go through the camera") {
   genlfd::DownwardIdealSpec spec;
   spec.position_world = Eigen::Vector3d(-0.125, 2.6, 1.08);

@@ -104,3 +104,29 @@ def test_frames_and_groups_are_sane(tasks, name):
     assert g.sizes.sum() == f.n_frames
     thesis = f.group("thesis")
     assert thesis.n_groups <= 25
+
+
+def test_a_trays_rim_and_floor_are_one_object_once_their_parallax_is_fitted(tasks):
+    """cubeinbox3OFOF's tray has keypoints on its rim and on its floor, 2-3 cm lower. Mapped onto
+    one plane they drift apart by parallax as the tray moves, so without a height they are two
+    groups; with it, one group whose members sit at two heights and keep their offsets rigidly."""
+    task = tasks["cubeinbox3OFOF"]
+    tr = task.training.select([i for i in task.training.indices if i not in task.report.flagged])
+    frames = CandidateFrames.from_images(tr.images, tr.camera)
+    flat, groups = frames.group(parallax=False), frames.group()
+    # the tray: the group holding every path's end (as _best_group, on these four demonstrations)
+    ends = np.array([p[-1, [tr.column("x"), tr.column("y")]] for p in tr.paths])
+    spreads = [_spread(groups.express(ends, g)) for g in range(groups.n_groups)]
+    tray = int(np.argmin(spreads))
+    assert spreads[tray] <= 0.010
+    members = groups.members[tray]
+    heights = groups.heights_m[members]
+    assert np.ptp(heights) >= 0.015, "rim and floor are centimetres apart"
+    assert groups.offset_spread_m[tray].max() < 0.002  # the tolerance the group stands for
+    assert len({int(flat.group_of[f]) for f in members}) >= 2, "on the plane alone the tray splits"
+    assert groups.n_groups < flat.n_groups
+    # every other task's groups are those of the plane: no pair needed a height there
+    for name in ("cubeinbox3", "handover", "handoverOFOF"):
+        t = tasks[name]
+        plain = t.frames.group(parallax=False)
+        assert [list(m) for m in t.groups.members] == [list(m) for m in plain.members], name

@@ -88,6 +88,7 @@ def test_header_and_arrays_follow_the_documented_layout(saved):
     (lambda h: h["frames"]["list"][0].update(group=10 ** 6), "names group"),
     (lambda h: h["arrays"]["pixels"].update(offset=10 ** 9), "arrays.pixels"),
     (lambda h: h.pop("training"), "training"),
+    (lambda h: h["image"]["groups"].update(parallax={"x": 0.0, "y": 0.0, "height": -1.0}), "image.groups.parallax"),
 ])
 def test_an_edited_header_is_refused_by_name(saved, tmp_path, edit, match):
     header, arrays = _split(saved[1].read_bytes())

@@ -47,3 +47,38 @@ def test_obstacle_outlines_fit_their_images_and_no_demonstration_crosses_its_own
         line = np.linspace(path[0], path[-1], 200)
         straight_crosses += _crosses(line, ds.camera, outlines[f"demo_{index}.jpg"])
     assert straight_crosses >= 1
+
+
+@pytest.mark.skipif(not (DATA / "cubeinbox3OFOF").is_dir(), reason="../shared/data not present")
+def test_cubeinbox3OFOF_finds_the_tray_in_demonstration_6_through_its_floor(tmp_path):
+    """With default settings the tray was two groups (rim, floor: parallax) and the rim's, chosen,
+    is not matched in demonstration 6, so validation stopped with FrameNotFound. Now the tray is
+    one group with members at two heights: demonstration 6 is found, and a saved model keeps the
+    heights and finds it identically."""
+    import shutil
+
+    import numpy as np
+
+    from genlfd.demos import load_demonstrations
+    from genlfd.pipeline import reproduce, train
+    from genlfd.task_model import TaskModel
+
+    folder = tmp_path / "cubeinbox3OFOF"
+    shutil.copytree(DATA / "cubeinbox3OFOF", folder)
+    tm, _ = train(folder)
+    groups = tm.image.groups
+    tray = [s.group for s in tm.frames if s.kind == "group" and np.ptp(groups.heights_m[groups.members[s.group]]) > 0.015]
+    assert tray, "a relevant frame is the tray, with members at two heights"
+    ds = load_demonstrations(folder)
+    image = ds.images[ds.position_of(6)]
+    path, found = reproduce(tm, image=image)
+    tm.save(tmp_path / "m.model")
+    loaded = TaskModel.load(tmp_path / "m.model")
+    np.testing.assert_array_equal(loaded.image.groups.heights_m, groups.heights_m)
+    again, found_again = reproduce(loaded, image=image)
+    np.testing.assert_array_equal(again, path)
+    np.testing.assert_array_equal(found_again.poses, found.poses)
+    truth = np.asarray(ds.paths[ds.position_of(6)], float)[:, [ds.columns.index("x"), ds.columns.index("y")]]
+    # d_total at equal t against the demonstration (the thesis reached 12.4 mm): a tray found in
+    # the wrong place would put the path's end centimetres off
+    assert np.mean(np.linalg.norm(path[:, 1:3] - truth, axis=1)) < 0.020

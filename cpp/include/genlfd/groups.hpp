@@ -25,6 +25,20 @@
 /// and is dropped (its frames get group -1). The remaining partly seen groups follow, ordered by
 /// their lead's response: objects not seen in every demonstration image, whose lead poses are NaN
 /// where no member is seen. Under the thesis rule partly seen frames are dropped.
+///
+/// Parallax (tolerance rule, `GroupOptions::parallax` set: keypoints mapped onto one plane without
+/// depth). A point h above that plane is mapped to c + (b - c) H / (H - h), c being the plane's
+/// point under the camera centre and H the centre's height above it. Frames on one rigid object
+/// at different heights (a tray's rim and floor) therefore drift apart as the object moves: on
+/// the thesis's cubeinbox3OFOF the tray's rim and floor keypoints kept their distances within
+/// 0.2 mm among themselves but 2.3-4.5 mm between the two (two groups for one object, and the
+/// one chosen was not seen in a new scene). So a pair that fails the distance rule is tested
+/// again with the one height of q relative to j (|h| <= H / 2) that makes its distance steadiest:
+/// there the tray's pairs fall to 0.04-0.14 mm, all at one height (24 mm), while frames on other
+/// objects stay 26-54 mm apart. The fit takes one degree of freedom, so it needs the pair in four
+/// images at least. In a group holding such a pair every member's height relative to the lead is
+/// fitted (FrameGroups::heights_m); offsets, lead poses and the localiser then place each member
+/// at its height. Groups without one keep height 0, as without parallax.
 
 #include <Eigen/Core>
 
@@ -36,6 +50,19 @@ namespace genlfd::vision {
 
 enum class GroupRule { Tolerance, Thesis };
 
+/// The camera centre seen from the plane the keypoints were mapped onto: the point of the plane
+/// under it (x, y, metres) and its height above the plane. height 0: no parallax model (poses from
+/// depth, or the thesis rule).
+struct Parallax {
+  double x = 0, y = 0, height = 0;
+  bool active() const { return height > 0; }
+  /// Where a point mapped onto the plane at @p xy lies when it is @p h above the plane.
+  Eigen::Vector2d at_height(const Eigen::Vector2d& xy, double h) const {
+    const Eigen::Vector2d c(x, y);
+    return c + (xy - c) * (1.0 - h / height);
+  }
+};
+
 struct GroupOptions {
   GroupRule rule = GroupRule::Tolerance;
   double max_distance_std_m = 0.002;
@@ -44,7 +71,11 @@ struct GroupOptions {
   double eps_step = 0.01;
   double eps_max = 0.20;
   int max_leads = 25;
+  Parallax parallax;  ///< tolerance rule: frames of one object at different heights group (header)
 };
+
+/// Images a pair must share before its height is fitted (one degree of freedom of the distances).
+inline constexpr int kMinParallaxImages = 4;
 
 /// Planar poses of n frames in M demonstrations: origins (x, y) in metres and rotation angles in
 /// radians, all (M, n).
@@ -64,6 +95,10 @@ struct FrameGroups {
   /// Per group, (k): how far each member's offset strays over the demonstrations (RMS distance to
   /// the mean offset, metres): small for a rigid member.
   std::vector<Eigen::VectorXd> offset_spread_m;
+  /// (n) each frame's height above the plane relative to its group's lead, fitted from parallax
+  /// (header); 0 for frames of groups that needed none, and for every frame without `parallax`.
+  Eigen::VectorXd heights_m;
+  Parallax parallax;  ///< the options' parallax, which heights_m refers to
   GroupRule rule = GroupRule::Tolerance;
   double epsilon = 0.0;       ///< thesis rule: the epsilon used; tolerance rule: 0
   bool truncated = false;     ///< thesis rule: more than max_leads groups at eps_max
@@ -77,6 +112,10 @@ struct FrameGroups {
 /// seen (finite pose) in fewer than 2 images or only partly NaN in one, or options out of range.
 FrameGroups group_frames(const PlanarPoses& poses, const Eigen::VectorXd& responses, const GroupOptions& options = {});
 
+/// @p poses with every frame moved to its height (FrameGroups::heights_m); the poses themselves
+/// when no height is set.
+PlanarPoses at_heights(const FrameGroups& groups, const PlanarPoses& poses);
+
 /// Pose of frame @p member relative to frame @p lead in each demonstration, (M, 3): (dx, dy, dtheta).
 Eigen::MatrixX3d relative_poses(const PlanarPoses& poses, int lead, int member);
 
@@ -88,7 +127,8 @@ Eigen::Vector3d fit_rigid(const std::vector<Eigen::Vector2d>& from, const std::v
                           const std::vector<int>& use);
 
 /// The lead pose of group @p group in every demonstration as the group defines it: the rigid fit
-/// of its members' mean offsets (FrameGroups::offsets, lead frame) to their poses there, (M, 3).
+/// of its members' mean offsets (FrameGroups::offsets, lead frame) to their poses there, each at
+/// its height (FrameGroups::heights_m), (M, 3).
 /// One keypoint's own angle is a few degrees noisy (measured on the simulated cube: +-3.5 degrees
 /// against the object's yaw); the fit over all members is not (+-0.2), and it is what the
 /// localiser finds in a new image, so training and reproduction see the same frame. A group of

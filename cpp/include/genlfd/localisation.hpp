@@ -10,7 +10,8 @@
 /// raises FrameNotFound naming the group, its lead and where it was in the demonstrations.
 ///
 /// Matching needs no camera; the fit works in world coordinates, so the caller passes the world
-/// poses of the scene keypoints (the camera maps pixels and keypoint angles to the plane).
+/// poses of the scene keypoints (the camera maps pixels and keypoint angles to the plane). A member
+/// with a height (groups.hpp, parallax) is moved from the plane to it before the fit, as in training.
 
 #include "genlfd/camera.hpp"
 #include "genlfd/groups.hpp"

@@ -29,7 +29,56 @@ struct DisjointSets {
 struct PairStats {
   std::vector<int> a, b;
   std::vector<double> d_mean, d_std, abs_mean, abs_std, circ_std;
+  std::vector<char> by_height;  // d_std is that of the pair with q at its fitted height
 };
+
+struct HeightFit {
+  double height = 0;
+  double d_std = std::numeric_limits<double>::infinity();
+};
+
+// The height of frame q relative to frame j, |h| <= H / 2, that makes their distance steadiest
+// over the images both are seen in (groups.hpp, parallax); d_std stays infinite when they share
+// fewer than kMinParallaxImages. In u = 1 - h / H the distances are |a_m - u b_m| (a, b: j and q
+// from the point under the camera): a coarse grid over u, then golden section around its best.
+HeightFit fit_height(const PlanarPoses& p, int j, int q, const Parallax& par) {
+  HeightFit out;
+  Eigen::Matrix<double, 2, Eigen::Dynamic> a(2, p.n_images()), b(2, p.n_images());
+  int k = 0;
+  for (int m = 0; m < p.n_images(); ++m) {
+    if (!std::isfinite(p.x(m, j)) || !std::isfinite(p.x(m, q))) continue;
+    a.col(k) << p.x(m, j) - par.x, p.y(m, j) - par.y;
+    b.col(k) << p.x(m, q) - par.x, p.y(m, q) - par.y;
+    ++k;
+  }
+  if (k < kMinParallaxImages) return out;
+  const auto spread = [&](double u) {
+    const Eigen::ArrayXd d = (a.leftCols(k) - u * b.leftCols(k)).colwise().norm().transpose().array();
+    return std::sqrt(std::max(0.0, d.square().mean() - d.mean() * d.mean()));
+  };
+  constexpr double lo = 0.5, hi = 1.5;
+  constexpr int grid = 20;
+  double best_u = 1.0, best = spread(1.0);
+  for (int i = 0; i <= grid; ++i) {
+    const double u = lo + (hi - lo) * i / grid, s = spread(u);
+    if (s < best) best = s, best_u = u;
+  }
+  const double step = (hi - lo) / grid, g = (std::sqrt(5.0) - 1.0) / 2.0;
+  double l = std::max(lo, best_u - step), r = std::min(hi, best_u + step);
+  double x1 = r - g * (r - l), x2 = l + g * (r - l), f1 = spread(x1), f2 = spread(x2);
+  for (int it = 0; it < 30; ++it) {
+    if (f1 < f2) {
+      r = x2, x2 = x1, f2 = f1, x1 = r - g * (r - l), f1 = spread(x1);
+    } else {
+      l = x1, x1 = x2, f1 = f2, x2 = l + g * (r - l), f2 = spread(x2);
+    }
+  }
+  const double u = f1 < f2 ? x1 : x2, su = std::min(f1, f2);
+  if (su < best) best = su, best_u = u;
+  out.height = par.height * (1.0 - best_u);
+  out.d_std = best;
+  return out;
+}
 
 // Only pairs that can pass the loosest threshold of the rule are kept: n can be a few thousand,
 // and all n^2/2 pairs would not fit in memory comfortably.
@@ -55,14 +104,20 @@ PairStats pair_stats(const PlanarPoses& p, const GroupOptions& o) {
       const double d_std = std::sqrt(std::max(0.0, sd2 / M - dm * dm));
       const double abs_std = std::sqrt(std::max(0.0, sa2 / M - am * am));
       const double circ_std = R > 0 ? std::sqrt(std::max(0.0, -2.0 * std::log(R))) : kPi;
-      const bool possible = o.rule == GroupRule::Tolerance
-                                ? d_std <= o.max_distance_std_m && circ_std <= max_angle
-                                : d_std <= o.eps_max * dm && abs_std <= o.eps_max * am;
+      bool possible = o.rule == GroupRule::Tolerance ? d_std <= o.max_distance_std_m && circ_std <= max_angle
+                                                     : d_std <= o.eps_max * dm && abs_std <= o.eps_max * am;
+      double pair_std = d_std;
+      bool by_height = false;
+      if (!possible && o.rule == GroupRule::Tolerance && o.parallax.active() && circ_std <= max_angle) {
+        pair_std = fit_height(p, j, q, o.parallax).d_std;
+        possible = by_height = pair_std <= o.max_distance_std_m;
+      }
       if (!possible) continue;
       s.a.push_back(j);
       s.b.push_back(q);
       s.d_mean.push_back(dm);
-      s.d_std.push_back(d_std);
+      s.d_std.push_back(pair_std);
+      s.by_height.push_back(by_height);
       s.abs_mean.push_back(am);
       s.abs_std.push_back(abs_std);
       s.circ_std.push_back(circ_std);
@@ -113,15 +168,34 @@ Eigen::Vector3d fit_rigid(const std::vector<Eigen::Vector2d>& from, const std::v
   return {t.x(), t.y(), theta};
 }
 
-Eigen::MatrixX3d fitted_lead_poses(const FrameGroups& groups, const PlanarPoses& poses, int group) {
+PlanarPoses at_heights(const FrameGroups& groups, const PlanarPoses& poses) {
+  if (!groups.parallax.active() || groups.heights_m.size() == 0 || (groups.heights_m.array() == 0).all())
+    return poses;
+  if (groups.heights_m.size() != poses.n_frames())
+    throw InvalidInput("at_heights: the groups hold heights of " + std::to_string(groups.heights_m.size()) +
+                       " frames, the poses " + std::to_string(poses.n_frames()));
+  PlanarPoses out = poses;
+  for (int i = 0; i < poses.n_frames(); ++i) {
+    if (groups.heights_m[i] == 0) continue;
+    for (int m = 0; m < poses.n_images(); ++m) {
+      const Eigen::Vector2d xy = groups.parallax.at_height({poses.x(m, i), poses.y(m, i)}, groups.heights_m[i]);
+      out.x(m, i) = xy.x();
+      out.y(m, i) = xy.y();
+    }
+  }
+  return out;
+}
+
+Eigen::MatrixX3d fitted_lead_poses(const FrameGroups& groups, const PlanarPoses& plane_poses, int group) {
   if (group < 0 || group >= groups.n_groups())
     throw InvalidInput("fitted_lead_poses: group " + std::to_string(group) + " out of range (" +
                        std::to_string(groups.n_groups()) + " groups)");
   const std::vector<int>& mem = groups.members[group];
   for (int f : mem)
-    if (f < 0 || f >= poses.n_frames())
-      throw InvalidInput("fitted_lead_poses: the poses hold " + std::to_string(poses.n_frames()) +
+    if (f < 0 || f >= plane_poses.n_frames())
+      throw InvalidInput("fitted_lead_poses: the poses hold " + std::to_string(plane_poses.n_frames()) +
                          " frames, group " + std::to_string(group) + " has frame " + std::to_string(f));
+  const PlanarPoses poses = at_heights(groups, plane_poses);
   const int M = poses.n_images(), k = static_cast<int>(mem.size());
   Eigen::MatrixX3d out(M, 3);
   std::vector<Eigen::Vector2d> from(k), to(k);
@@ -163,6 +237,15 @@ Eigen::MatrixX3d relative_poses(const PlanarPoses& p, int lead, int member) {
 }
 
 namespace {
+
+// Every member's height relative to the lead of a group that holds a pair redundant only at a
+// fitted height (groups.hpp, parallax); members sharing too few images with the lead keep 0.
+void fit_member_heights(FrameGroups& out, const PlanarPoses& poses, const std::vector<int>& mem) {
+  for (size_t k = 1; k < mem.size(); ++k) {
+    const HeightFit f = fit_height(poses, mem[0], mem[k], out.parallax);
+    if (std::isfinite(f.d_std)) out.heights_m[mem[k]] = f.height;
+  }
+}
 
 // Adds the group of frames @p mem (lead first): each member's mean pose in the lead's frame over
 // the images both are seen in, and how far it strays.
@@ -252,7 +335,15 @@ FrameGroups group_complete(const PlanarPoses& poses, const Eigen::VectorXd& resp
   }
 
   out.group_of = Eigen::VectorXi::Constant(n, -1);
-  for (const auto& mem : groups) append_group(out, poses, mem);
+  out.parallax = o.parallax;
+  out.heights_m = Eigen::VectorXd::Zero(n);
+  std::vector<char> height_edge(n, 0);  // the frame is in a pair redundant only at a fitted height
+  for (size_t k = 0; k < redundant.size(); ++k)
+    if (redundant[k] && s.by_height[k]) height_edge[s.a[k]] = height_edge[s.b[k]] = 1;
+  for (const auto& mem : groups)
+    if (std::any_of(mem.begin(), mem.end(), [&](int f) { return height_edge[f]; })) fit_member_heights(out, poses, mem);
+  const PlanarPoses at = at_heights(out, poses);
+  for (const auto& mem : groups) append_group(out, at, mem);
   return out;
 }
 
@@ -284,6 +375,9 @@ FrameGroups group_frames(const PlanarPoses& poses, const Eigen::VectorXd& respon
   if (o.max_leads < 1) throw InvalidInput("max_leads must be >= 1");
   if (o.rule == GroupRule::Tolerance && !(o.max_distance_std_m >= 0 && o.max_angle_std_deg >= 0))
     throw InvalidInput("tolerances must be >= 0");
+  if (!(std::isfinite(o.parallax.x) && std::isfinite(o.parallax.y) && std::isfinite(o.parallax.height) &&
+        o.parallax.height >= 0))
+    throw InvalidInput("parallax: the camera centre must be finite and its height above the plane >= 0 (0: none)");
   if (o.rule == GroupRule::Thesis && !(o.eps_start > 0 && o.eps_step > 0 && o.eps_max >= o.eps_start))
     throw InvalidInput("thesis rule: need 0 < eps_start <= eps_max and eps_step > 0");
 
@@ -301,24 +395,34 @@ FrameGroups group_frames(const PlanarPoses& poses, const Eigen::VectorXd& respon
     for (int& f : mem) f = complete[f];
   for (int& f : out.leads) f = complete[f];
   Eigen::VectorXi group_of = Eigen::VectorXi::Constant(n, -1);
-  for (size_t c = 0; c < complete.size(); ++c) group_of[complete[c]] = out.group_of[int(c)];
+  Eigen::VectorXd heights = Eigen::VectorXd::Zero(n);
+  for (size_t c = 0; c < complete.size(); ++c) {
+    group_of[complete[c]] = out.group_of[int(c)];
+    heights[complete[c]] = out.heights_m[int(c)];
+  }
   out.group_of = group_of;
+  out.heights_m = heights;
   if (o.rule == GroupRule::Thesis) return out;
 
   const double max_angle = o.max_angle_std_deg * kPi / 180.0;
-  const auto redundant = [&](int j, int q) {
+  std::vector<char> height_edge(n, 0);  // as in group_complete
+  const auto redundant = [&](int j, int q, bool mark) {
     const SharedStats st = shared_stats(poses, j, q);
-    return st.shared >= 2 && st.d_std <= o.max_distance_std_m && st.circ_std <= max_angle;
+    if (st.shared < 2 || st.circ_std > max_angle) return false;
+    if (st.d_std <= o.max_distance_std_m) return true;
+    if (!o.parallax.active() || fit_height(poses, j, q, o.parallax).d_std > o.max_distance_std_m) return false;
+    if (mark) height_edge[j] = height_edge[q] = 1;
+    return true;
   };
   const int P = static_cast<int>(partial.size());
   DisjointSets sets(P);
   for (int a = 0; a < P; ++a)
     for (int b = a + 1; b < P; ++b)
-      if (redundant(partial[a], partial[b])) sets.join(a, b);
+      if (redundant(partial[a], partial[b], true)) sets.join(a, b);
   std::vector<char> known(P, 0);  // on an object that has a complete frame
   for (int a = 0; a < P; ++a)
     for (int c : complete)
-      if (redundant(partial[a], c)) {
+      if (redundant(partial[a], c, false)) {
         known[a] = 1;
         break;
       }
@@ -339,7 +443,10 @@ FrameGroups group_frames(const PlanarPoses& poses, const Eigen::VectorXd& respon
   }
   std::stable_sort(groups.begin(), groups.end(),
                    [&](const auto& g, const auto& h) { return responses[g[0]] > responses[h[0]]; });
-  for (const auto& mem : groups) append_group(out, poses, mem);
+  for (const auto& mem : groups)
+    if (std::any_of(mem.begin(), mem.end(), [&](int f) { return height_edge[f]; })) fit_member_heights(out, poses, mem);
+  const PlanarPoses at = at_heights(out, poses);
+  for (const auto& mem : groups) append_group(out, at, mem);
   out.n_groups_found = out.n_groups();
   return out;
 }

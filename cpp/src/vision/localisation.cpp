@@ -174,7 +174,9 @@ Localisation Localiser::estimate(const Eigen::VectorXi& matches, const Eigen::Ma
       const int i = used_[u][2];
       o.emplace_back(groups_.offsets[g](i, 0), groups_.offsets[g](i, 1));
       off_angle.push_back(groups_.offsets[g](i, 2));
-      q.emplace_back(scene_world(s, 0), scene_world(s, 1));
+      const Eigen::Vector2d on_plane(scene_world(s, 0), scene_world(s, 1));
+      const double h = groups_.heights_m.size() ? groups_.heights_m[groups_.members[g][i]] : 0.0;
+      q.push_back(h != 0 && groups_.parallax.active() ? groups_.parallax.at_height(on_plane, h) : on_plane);
       q_angle.push_back(scene_world(s, 2));
       member_pos.push_back(i);
       scene_kp.push_back(s);

@@ -81,6 +81,8 @@ public:
     return out;
   }
 
+  bool has(const std::string& name) const { return table_.is_object() && table_.contains(name); }
+
 private:
   const Reader& r_;
   const json& table_;
@@ -153,10 +155,11 @@ void write_image_frames(const ImageFrameSet& im, json& doc, ArrayWriter& arrays)
   else
     arrays.add("descriptors", "<f4", {M, n, D}, dfloat);
   std::vector<std::int32_t> group_of(g.group_of.data(), g.group_of.data() + g.group_of.size()), members, sizes;
-  std::vector<double> offsets, spread;
+  std::vector<double> offsets, spread, heights;
   for (int k = 0; k < g.n_groups(); ++k) {
     sizes.push_back(static_cast<std::int32_t>(g.members[k].size()));
     members.insert(members.end(), g.members[k].begin(), g.members[k].end());
+    for (int f : g.members[k]) heights.push_back(g.heights_m.size() ? g.heights_m[f] : 0.0);
     const auto o = row_major<double>(g.offsets[k]);
     offsets.insert(offsets.end(), o.begin(), o.end());
     spread.insert(spread.end(), g.offset_spread_m[k].data(), g.offset_spread_m[k].data() + g.offset_spread_m[k].size());
@@ -167,6 +170,7 @@ void write_image_frames(const ImageFrameSet& im, json& doc, ArrayWriter& arrays)
   arrays.add("members", "<i4", {S}, members);
   arrays.add("offsets", "<f8", {S, 3}, offsets);
   arrays.add("offset_spread_m", "<f8", {S}, spread);
+  arrays.add("member_heights_m", "<f8", {S}, heights);
   doc["image"] = {{"camera", camera_section(im.camera_json)},
                   {"detector", vision::detector_name(f.detector)},
                   {"max_keypoints", im.max_keypoints},
@@ -182,7 +186,8 @@ void write_image_frames(const ImageFrameSet& im, json& doc, ArrayWriter& arrays)
                               {"epsilon", g.epsilon},
                               {"truncated", g.truncated},
                               {"n_groups_found", g.n_groups_found},
-                              {"n_groups", g.n_groups()}}},
+                              {"n_groups", g.n_groups()},
+                              {"parallax", {{"x", g.parallax.x}, {"y", g.parallax.y}, {"height", g.parallax.height}}}}},
                   {"localiser", localiser_json(im.localiser)}};
 }
 
@@ -285,6 +290,20 @@ ImageFrameSet read_image_frames(const Reader& r, const json& j, const ArrayReade
   const auto members = arrays.get<std::int32_t>("members", "<i4", {S});
   const auto offsets = arrays.get<double>("offsets", "<f8", {S, 3});
   const auto spread = arrays.get<double>("offset_spread_m", "<f8", {S});
+  // Files written before parallax (groups.hpp) have neither: every frame on the plane.
+  const auto heights = arrays.has("member_heights_m") ? arrays.get<double>("member_heights_m", "<f8", {S})
+                                                      : std::vector<double>(static_cast<std::size_t>(S), 0.0);
+  if (jg.contains("parallax")) {
+    const std::string wp = w + ".groups.parallax";
+    const json& jp = r.key(jg, w + ".groups", "parallax");
+    g.parallax.x = r.number(r.key(jp, wp, "x"), wp + ".x");
+    g.parallax.y = r.number(r.key(jp, wp, "y"), wp + ".y");
+    g.parallax.height = r.number(r.key(jp, wp, "height"), wp + ".height");
+    if (!(std::isfinite(g.parallax.x) && std::isfinite(g.parallax.y) && std::isfinite(g.parallax.height) &&
+          g.parallax.height >= 0))
+      r.fail(wp, "x, y must be finite and height >= 0 (0: no parallax)");
+  }
+  g.heights_m = Eigen::VectorXd::Zero(n);
   g.group_of = Eigen::Map<const Eigen::VectorXi>(group_of.data(), n);
   std::size_t at = 0;
   for (int k = 0; k < G; ++k) {
@@ -299,6 +318,11 @@ ImageFrameSet read_image_frames(const Reader& r, const json& j, const ArrayReade
       mem.push_back(fr);
       off.row(i) << offsets[3 * at], offsets[3 * at + 1], offsets[3 * at + 2];
       spr(i) = spread[at];
+      const double h = heights[at];
+      if (!std::isfinite(h) || (h != 0 && !(std::abs(h) <= 0.5 * g.parallax.height * (1 + 1e-9))))
+        r.fail("arrays.member_heights_m", "must be finite, 0 without parallax and within half the camera's height "
+                                          "above the plane with it");
+      g.heights_m[fr] = h;
     }
     if (!off.allFinite() || !spr.allFinite()) r.fail("arrays.offsets", "must be finite");
     g.leads.push_back(mem[0]);

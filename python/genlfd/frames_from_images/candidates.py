@@ -193,7 +193,8 @@ class CandidateFrames:
 
     def group(self, rule: str = "tolerance", *, max_distance_std_m: float = _G["max_distance_std_m"],
               max_angle_std_deg: float = _G["max_angle_std_deg"], eps_start: float = _G["eps_start"],
-              eps_step: float = _G["eps_step"], eps_max: float = _G["eps_max"], max_leads: int = _G["max_leads"]):
+              eps_step: float = _G["eps_step"], eps_max: float = _G["eps_max"], max_leads: int = _G["max_leads"],
+              parallax: bool = True):
         """Group redundant frames (``genlfd/groups.hpp`` states both rules).
 
         Parameters
@@ -203,6 +204,11 @@ class CandidateFrames:
             relative angle <= ``max_angle_std_deg``. ``"thesis"``: coefficients of variation
             below an epsilon swept from ``eps_start`` by ``eps_step`` to ``eps_max`` until at most
             ``max_leads`` groups remain.
+        parallax : bool, default True
+            Tolerance rule: the positions lie on the plane at ``z`` (no depth), so frames of one
+            object at different heights drift apart by parallax as it moves; such a pair is
+            tested again at its fitted relative height (``groups.hpp``, parallax). False when
+            the positions came from depth.
 
         Returns
         -------
@@ -214,8 +220,14 @@ class CandidateFrames:
             raise InvalidInput(f"rule must be 'tolerance' or 'thesis', got {rule!r}")
         cpp = _vision.group_frames(self.planar_poses(), np.ascontiguousarray(self.mean_responses), rule=rule,
                                    max_distance_std_m=max_distance_std_m, max_angle_std_deg=max_angle_std_deg,
-                                   eps_start=eps_start, eps_step=eps_step, eps_max=eps_max, max_leads=max_leads)
+                                   eps_start=eps_start, eps_step=eps_step, eps_max=eps_max, max_leads=max_leads,
+                                   parallax=self._parallax() if parallax else None)
         return FrameGroups(cpp, self)
+
+    def _parallax(self) -> Optional[tuple]:
+        """The camera centre over the plane at ``z``: (x, y, height above it); None if not above."""
+        x, y, z = (float(v) for v in self.camera.position)
+        return (x, y, z - self.z) if z > self.z else None
 
     def __repr__(self) -> str:
         return (f"CandidateFrames({self.n_frames} frames in {self.n_images} images, detector={self.detector!r}, "

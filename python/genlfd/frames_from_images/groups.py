@@ -28,6 +28,9 @@ class FrameGroups:
         over the demonstrations.
     offset_spread_m : list of ndarray (k_g,)
         RMS scatter of each member's offset over the demonstrations (metres).
+    heights_m : ndarray (n,)
+        Each frame's height above the plane relative to its lead, fitted from parallax where a
+        group needed it (``genlfd/groups.hpp``); 0 elsewhere.
     rule : str
     epsilon : float
         Thesis rule: the epsilon used.
@@ -45,6 +48,7 @@ class FrameGroups:
         self.group_of = np.asarray(cpp.group_of, dtype=int).reshape(-1)
         self.offsets = [np.asarray(o).reshape(-1, 3) for o in cpp.offsets]
         self.offset_spread_m = [np.asarray(s).reshape(-1) for s in cpp.offset_spread_m]
+        self.heights_m = np.asarray(cpp.heights_m, float).reshape(-1)
         self.rule = "thesis" if str(cpp.rule).endswith("THESIS") else "tolerance"
         self.epsilon = float(cpp.epsilon)
         self.truncated = bool(cpp.truncated)
