@@ -7,8 +7,9 @@ average the x-y distance over the held-out demonstrations. Five demonstrations c
 almost any model; a held-out one tells a model that generalises from one that memorises. Among
 the candidates, the *simplest* whose held-out error lies within one standard error of the best
 wins (the one-standard-error rule): a plain TP-GMM before a ring model, larger groups before
-smaller. K alone takes the least held-out error (:func:`least_error`). A more complex choice must earn its place by more than the
-noise of five folds.
+smaller. K, and where a ring model's rings sit, take the least held-out error
+(:func:`least_error`). A more complex choice must earn its place by more than the noise of five
+folds.
 
 The fits are the core's (``genlfd.TPGMM`` through :func:`genlfd.fitting.fit_pipeline_tpgmm`,
 ``genlfd.RingTPGMM``); this module only decides which to keep.
@@ -66,10 +67,25 @@ def least_error(rows: Sequence[dict]) -> dict:
     return min(scored, key=lambda r: r["loo_cost_m"])
 
 
-def ring_specs(specs: Sequence) -> list:
-    """``specs`` as a ring model sees its frames: every frame at its lead, with its rotation; the
-    ring model decides by itself which are orientation-less (GENLFD.md 5-7)."""
-    return [replace(s, oriented=True, anchor=(0.0, 0.0)) for s in specs]
+def ring_specs(specs: Sequence, anchored: Sequence[str] = ()) -> list:
+    """``specs`` as a ring model sees its frames: every frame with its rotation, the ring model
+    deciding by itself which are orientation-less (GENLFD.md 5-7); each at its lead, except the
+    frames named in ``anchored``, which sit at the anchor the plain model's held-out choice found
+    for them (:func:`genlfd.orientation.choose_orientations`).
+
+    A ring is a distance from its frame's origin: a keypoint beside the grasp point puts the grasp
+    on a ring of the keypoint's offset, and the side of it the path comes down on is then left to
+    the other frames (thesis handover, demonstration 6: 11.7 mm round the board's lead, 6.3 mm
+    round its anchor). But an anchor is the point about which the path looks alike in world axes,
+    not one it keeps its distance from, and for a frame the path never touches it is found from
+    noise (a target approached from any side, anchored 12 cm off). So :func:`choose_model` judges
+    each frame's anchor, as it judges K. For an oriented frame the origin changes nothing: its
+    Gaussians move with it."""
+    names = {s.name for s in specs}
+    unknown = [a for a in anchored if a not in names]
+    if unknown:
+        raise InvalidInput(f"anchored names {unknown} are not among the frames {sorted(names)}")
+    return [replace(s, oriented=True, anchor=tuple(s.anchor) if s.name in anchored else (0.0, 0.0)) for s in specs]
 
 
 def ring_leave_one_out_costs(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
@@ -107,8 +123,10 @@ def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, see
     K is judged on the plain TP-GMM over ``components`` (the least held-out error, not the
     one-standard-error rule: see :func:`least_error`); a ring model's reproduction is that TP-GMM with rings on top, and its fit costs
     about ten plain ones (a smoothed classifying fit and a radius GMM per frame besides), so the
-    ring model is judged once, at that K. Then the ring model must beat the plain one by more
-    than one standard error to be chosen.
+    ring model is judged at that K only: with its frames at their leads, then with each frame the
+    plain choice anchored moved to its anchor in turn, kept there when that lowers the held-out
+    error (:func:`ring_specs`; the least error, as for K). Then the ring model must beat the
+    plain one by more than one standard error to be chosen.
 
     Parameters
     ----------
@@ -129,9 +147,12 @@ def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, see
     -------
     kind : str
     n_components : int
+    anchored : list of str
+        The frames the ring model puts at their anchors (:func:`ring_specs`); empty when it was
+        not judged.
     table : list of dict
         Per candidate: ``model``, ``n_components``, ``loo_cost_m`` and ``loo_se_m`` (metres; None
-        with an ``error`` when the fit failed), in the order tried.
+        with an ``error`` when the fit failed), in the order tried; ring rows also ``anchored``.
     """
     from genlfd.orientation import leave_one_out_costs
 
@@ -143,13 +164,16 @@ def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, see
     if not kinds or any(k not in KINDS for k in kinds) or not components or min(components) < 1:
         raise InvalidInput(f"kinds must be among {KINDS} and components positive, got {kinds} and {components}")
 
-    def judged(kind: str, k: int) -> dict:
+    def judged(kind: str, k: int, anchored: Sequence[str] = ()) -> dict:
         try:
             if kind == "tpgmm":
                 return _row(kind, k, leave_one_out_costs(paths, lead_poses, specs, k, seed))
-            return _row(kind, k, ring_leave_one_out_costs(paths, lead_poses, ring_specs(specs), k, seed))
+            row = _row(kind, k, ring_leave_one_out_costs(paths, lead_poses, ring_specs(specs, anchored), k, seed))
         except GenlfdError as e:  # e.g. too few samples for K components: that candidate is out
-            return _row(kind, k, None, f"{type(e).__name__}: {e}")
+            row = _row(kind, k, None, f"{type(e).__name__}: {e}")
+        if kind == "ring":
+            row["anchored"] = list(anchored)
+        return row
 
     table: list = []
     if len(components) > 1:
@@ -158,15 +182,22 @@ def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, see
     else:
         k_best = components[0]
     if len(kinds) == 1:
-        return kinds[0], k_best, table
+        return kinds[0], k_best, [], table
     plain = next((r for r in table if r["n_components"] == k_best), None)
     if plain is None:
         plain = judged("tpgmm", k_best)
         table.append(plain)
     ring = judged("ring", k_best)
     table.append(ring)
+    for s in specs:  # each anchored frame's ring moves to its anchor where that lowers the error
+        if s.oriented or tuple(s.anchor) == (0.0, 0.0):
+            continue
+        trial = judged("ring", k_best, ring["anchored"] + [s.name])
+        table.append(trial)
+        if trial["loo_cost_m"] is not None and (ring["loo_cost_m"] is None or trial["loo_cost_m"] < ring["loo_cost_m"]):
+            ring = trial
     best = one_standard_error([plain, ring], lambda r: (KINDS.index(r["model"]),))
-    return best["model"], k_best, table
+    return best["model"], k_best, ring["anchored"], table
 
 
 def choose_group_size(rows: Sequence[dict]) -> dict:

@@ -553,17 +553,21 @@ def _choose_model(paths: np.ndarray, poses: np.ndarray, specs, model: Optional[s
         out.setdefault("n_components", {"value": DEFAULT_COMPONENTS, "by": "default", "why": why})
         kind, k = out["model"]["value"], out["n_components"]["value"]
         return kind, k, ring_specs(specs) if kind == "ring" else specs, out
-    kind, k, table = choose_model(paths, poses, specs, seed, kinds, grid)
+    kind, k, anchored, table = choose_model(paths, poses, specs, seed, kinds, grid)
     if "n_components" not in out:
         out["n_components"] = {"value": int(k), "by": "leave-one-out", "why": "the least held-out error (plain "
                                "TP-GMM; a mean over the path, which does not see the grasp, so no simpler K "
                                "is preferred)", "table":
                                [r for r in table if r["model"] == "tpgmm"]}
     if "model" not in out:
-        out["model"] = {"value": kind, "by": "leave-one-out", "why": f"at K={k}, the ring model is chosen only when "
-                        "its held-out error is more than one standard error below the plain one's", "table":
+        why = (f"at K={k}, the ring model is chosen only when its held-out error is more than one standard error "
+               "below the plain one's")
+        if any(r.get("anchored") for r in table):
+            why += ("; its rings round the anchor of " + ", ".join(anchored) if anchored else
+                    "; its rings round the leads") + " (each anchor tried: the least held-out error)"
+        out["model"] = {"value": kind, "by": "leave-one-out", "why": why, "table":
                         [r for r in table if r["n_components"] == k]}
-    return kind, int(k), ring_specs(specs) if kind == "ring" else specs, out
+    return kind, int(k), ring_specs(specs, anchored) if kind == "ring" else specs, out
 
 
 def _in_sample_search(demos, specs, k, n_components: int, seed: int, summary: dict, widen: bool) -> list:

@@ -63,6 +63,25 @@ def slide(seed: int):
     return paths, frames
 
 
+def offset_grasp(seed: int):
+    """The object is seen through a keypoint 4 cm from the point the path starts at (its grasp
+    point), and turns at random; the path leaves the grasp point 0.25 m towards the target, which
+    lies in any direction and turns at random too. Only distances are repeatable: from the grasp
+    point (not from the keypoint) and from the target."""
+    rng = np.random.default_rng(seed)
+    t = np.linspace(0.02, 2.0, T)
+    paths, frames = [], []
+    for _ in range(M):
+        key, th = rng.uniform(-0.2, 0.2, 2), rng.uniform(-np.pi, np.pi)
+        grasp = key + 0.04 * np.array([np.cos(th), np.sin(th)])
+        phi = rng.uniform(0, 2 * np.pi)
+        u = np.array([np.cos(phi), np.sin(phi)])
+        xy = grasp + np.outer(t / t[-1] * 0.25, u) + rng.normal(0, 0.001, (T, 2))
+        paths.append(np.column_stack([t, xy, np.full(T, 0.1), np.zeros(T)]))
+        frames.append({"object": (*key, 0.0, th), "target": (*(grasp + 0.35 * u), 0.0, rng.uniform(-np.pi, np.pi))})
+    return paths, frames
+
+
 def write_folder(folder, name, task):
     from genlfd.camera import Camera
     from genlfd.demos import DemoFolderWriter
@@ -126,6 +145,25 @@ def test_where_the_targets_rotation_carries_the_path_the_ring_model_keeps_it(sli
     assert summary["olf_flags"]["target"] is False
     assert ring["loo_cost_m"] < plain["loo_cost_m"] - ring["loo_se_m"]
     assert summary["model"] == "ring" and task_model.kind == "ring"
+
+
+def test_a_ring_sits_at_its_frames_anchor_where_the_path_keeps_its_distance_from_that(tmp_path, ring_task):
+    folder = write_folder(tmp_path / "demos", "offset-grasp", offset_grasp(1))
+    task_model, summary = train(folder, frames="known")
+    choice = summary["choices"]["model"]
+    rows = {tuple(r["anchored"]): r for r in choice["table"] if r["model"] == "ring"}
+    assert summary["model"] == "ring" and () in rows and ("object",) in rows
+    # Round the keypoint the start is 4 cm off, on a side only the target's direction can tell;
+    # round the grasp point (the object's anchor, 4 cm along the keypoint's axis) it is at radius 0.
+    frames = {s.name: s for s in task_model.frames}
+    assert abs(np.hypot(*frames["object"].anchor) - 0.04) < 0.005
+    assert rows[("object",)]["loo_cost_m"] < rows[()]["loo_cost_m"] - rows[("object",)]["loo_se_m"]
+    # The target's anchor is found from noise (the path never touches it): its ring stays at the lead.
+    assert frames["target"].anchor == (0.0, 0.0)
+    assert "rings round the anchor of object" in choice["why"]
+    # The standoff's anchors are noise too (its frames turn at random, the path holds neither).
+    standoff = ring_task[1]["choices"]["model"]
+    assert all(s.anchor == (0.0, 0.0) for s in ring_task[0].frames) and "rings round the leads" in standoff["why"]
 
 
 @pytest.mark.parametrize("fixture", ["ring_task", "slide_task"])

@@ -135,7 +135,9 @@ def print_choices(choices: dict) -> None:
         if c["by"] == "leave-one-out" and rows:
             label = "min group size" if key == "min_group_size" else "model, K"
             print(format_table([label, "held-out error mm", "+- 1 s.e. mm"], [
-                [str(r["min_group_size"]) if key == "min_group_size" else f"{r['model']}, {r['n_components']}",
+                [str(r["min_group_size"]) if key == "min_group_size" else
+                 f"{r['model']}{' (anchored ' + ', '.join(r['anchored']) + ')' if r.get('anchored') else ''}, "
+                 f"{r['n_components']}",
                  "-" if r["loo_cost_m"] is None else f"{r['loo_cost_m'] * 1000:.1f}",
                  "-" if r["loo_se_m"] is None else f"{r['loo_se_m'] * 1000:.1f}"] for r in rows]))
 
