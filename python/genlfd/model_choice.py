@@ -8,8 +8,8 @@ almost any model; a held-out one tells a model that generalises from one that me
 the candidates, the *simplest* whose held-out error lies within one standard error of the best
 wins (the one-standard-error rule): a plain TP-GMM before a ring model, larger groups before
 smaller. K, and where a ring model's rings sit, take the least held-out error
-(:func:`least_error`). A more complex choice must earn its place by more than the noise of five
-folds.
+(:func:`genlfd.held_out.least_error`). A more complex choice must earn its place by more than
+the noise of five folds.
 
 The fits are the core's (``genlfd.TPGMM`` through :func:`genlfd.fitting.fit_pipeline_tpgmm`,
 ``genlfd.RingTPGMM``); this module only decides which to keep.
@@ -18,53 +18,16 @@ The fits are the core's (``genlfd.TPGMM`` through :func:`genlfd.fitting.fit_pipe
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Callable, Optional, Sequence
+from typing import Optional, Sequence
 
 import numpy as np
 
 from genlfd.errors import GenlfdError, InvalidInput
+from genlfd.held_out import least_error, one_standard_error
 
 KINDS = ("tpgmm", "ring")  # simplest first
 COMPONENT_GRID = (4, 6, 8, 10, 12)  # K tried; 8-12 measured alike on the ends (genlfd.fitting)
 GROUP_SIZES = (2, 1)  # smallest group of a lead, simplest (fewest, sturdiest leads) first
-
-
-def one_standard_error(rows: Sequence[dict], simplicity: Callable[[dict], tuple]) -> dict:
-    """The simplest row (lowest ``simplicity(row)``) whose ``loo_cost_m`` is within one standard
-    error of the lowest cost; rows without a cost (None, NaN) never win.
-
-    Rows judged on the same folds (``folds_m``, the per-demonstration costs) are compared paired:
-    within when the mean of its fold-by-fold excess over the best is at most that excess's
-    standard error. The folds differ far more from each other than the candidates do on one fold
-    (a demonstration with an obstacle in its way is hard for every K), so the unpaired standard
-    error of the best hid consistent losses: on the workcell's obstacle task it let K = 4 in
-    (5.2 +- 1.6 cm against 4.6 cm at K = 12), and success over 20 scenes fell from 1.00 to 0.70.
-    Rows without folds use the best's ``loo_se_m``."""
-    scored = [r for r in rows if r.get("loo_cost_m") is not None and np.isfinite(r["loo_cost_m"])]
-    if not scored:
-        raise InvalidInput("no candidate could be judged on held-out demonstrations (every fit failed)")
-    best = min(scored, key=lambda r: r["loo_cost_m"])
-
-    def within(r: dict) -> bool:
-        a, b = r.get("folds_m"), best.get("folds_m")
-        if a is None or b is None or len(a) != len(b) or len(a) < 2:
-            return r["loo_cost_m"] <= best["loo_cost_m"] + best["loo_se_m"]
-        excess = np.asarray(a, float) - np.asarray(b, float)
-        return excess.mean() <= excess.std(ddof=1) / np.sqrt(len(excess))
-
-    return min((r for r in scored if within(r)), key=lambda r: (simplicity(r), r["loo_cost_m"]))
-
-
-def least_error(rows: Sequence[dict]) -> dict:
-    """The row of least ``loo_cost_m`` (the first of equals). K is chosen so: the held-out error is
-    a mean x-y distance over the whole path and does not see where the path must be precise, such
-    as the grasp. Fewer components within one standard error of the best lost grasps: in the
-    workcell, K = 6 on the obstacle task let 4 of 20 cubes slip past the fingers, against none at
-    K = 10-12 (evaluate --task all --trials 20 --seed 1)."""
-    scored = [r for r in rows if r.get("loo_cost_m") is not None and np.isfinite(r["loo_cost_m"])]
-    if not scored:
-        raise InvalidInput("no candidate could be judged on held-out demonstrations (every fit failed)")
-    return min(scored, key=lambda r: r["loo_cost_m"])
 
 
 def ring_specs(specs: Sequence, anchored: Sequence[str] = ()) -> list:
@@ -206,6 +169,5 @@ def choose_group_size(rows: Sequence[dict]) -> dict:
     return one_standard_error(rows, lambda r: -r["min_group_size"])
 
 
-__all__ = ["COMPONENT_GRID", "GROUP_SIZES", "KINDS", "choose_group_size", "choose_model", "least_error",
-           "one_standard_error",
-           "ring_leave_one_out_costs", "ring_specs"]
+__all__ = ["COMPONENT_GRID", "GROUP_SIZES", "KINDS", "choose_group_size", "choose_model", "ring_leave_one_out_costs",
+           "ring_specs"]

@@ -29,6 +29,7 @@ import numpy as np
 
 from genlfd.anchor import orientation_free_anchor
 from genlfd.errors import InvalidInput
+from genlfd.held_out import one_standard_error
 
 MAX_EXHAUSTIVE = 4  # frames; beyond, each frame is decided alone against the others oriented
 YAW_ORDERS = (1, 2, 3, 4, 5, 6)
@@ -110,7 +111,8 @@ def choose_orientations(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequen
     for olf in candidates:
         folds = leave_one_out_costs(paths, lead_poses, with_flags(olf), n_components, seed)
         table.append({"orientation_less": [s.name for s, f in zip(specs, olf) if f], "loo_cost_m": float(folds.mean()),
-                      "loo_se_m": float(folds.std(ddof=1) / np.sqrt(len(folds))), "flags": olf})
+                      "loo_se_m": float(folds.std(ddof=1) / np.sqrt(len(folds))),
+                      "folds_m": [float(f) for f in folds], "flags": olf})
     if P <= MAX_EXHAUSTIVE:
         best = min(table, key=lambda r: r["loo_cost_m"])["flags"]
     else:  # a frame is orientation-less when that alone beats all oriented
@@ -137,10 +139,16 @@ def choose_frames(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_
 
     ``n_relevant`` an integer: subsets of that size, the lowest leave-one-out cost wins.
     ``n_relevant`` ``("at most", k)``: subsets of 1 to k frames, and the fewest frames whose cost
-    is within one standard error of the best subset's wins (the one-standard-error rule). A frame
-    the path does not depend on then stays out: with five demonstrations it lowers the held-out
-    cost by noise only (measured on glue-spine: a distractor beside the book, 0.3 mm against
-    the book alone), and in a new scene it must be found for nothing.
+    is within one standard error of the best subset's wins (the one-standard-error rule,
+    :func:`genlfd.held_out.one_standard_error`, paired over the held-out demonstrations as every
+    choice of ``train``). A frame the path does not depend on then stays out: with five
+    demonstrations it lowers the held-out cost by noise only (measured on glue-spine: a distractor
+    beside the book, 0.3 mm against the book alone), and in a new scene it must be found for
+    nothing. Paired, because the folds differ far more from each other than the subsets do on one:
+    thesis cubeinbox3OFOF, held out 4, the cube and the tray cost 71.4, 13.1, 13.0 and 7.9 mm on the
+    four inner folds and the cube alone 58.6, 36.3, 41.2 and 19.5; the best's standard error
+    (15.1 mm, from the first fold) put the cube alone within it, which then missed the tray by
+    20 cm on demonstration 4 (d_total 74.5 mm), although the pair is 12.6 +- 9.2 mm better fold by fold.
 
     ``memo``: a dict kept between calls on the same paths, frame poses (by frame name), K and seed,
     so a subset judged once is not fitted again (the pipeline judges two overlapping lead sets).
@@ -152,7 +160,8 @@ def choose_frames(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_
     specs : list of FrameSpec
         The chosen frames with their orientations and anchors.
     table : list of dict
-        Per subset: ``frames``, ``orientation_less``, ``loo_cost_m`` and ``loo_se_m`` of its best choice.
+        Per subset: ``frames``, ``orientation_less``, ``loo_cost_m``, ``loo_se_m`` and ``folds_m`` of
+        its best choice.
     """
     from math import comb
 
@@ -178,14 +187,20 @@ def choose_frames(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_
                     memo[key] = (chosen, rows)
             row = min(rows, key=lambda r: r["loo_cost_m"]) if rows else {"loo_cost_m": float("nan"), "loo_se_m": 0.0}
             olf = [s.name for s in chosen if not s.oriented]
-            table.append({"frames": [specs[i].name for i in subset], "orientation_less": olf,
-                          "loo_cost_m": row["loo_cost_m"], "loo_se_m": row["loo_se_m"]})
-            judged.append((row["loo_cost_m"], row["loo_se_m"], list(subset), chosen))
-    best = min(judged, key=lambda j: j[0])
-    if at_most:
-        within = [j for j in judged if j[0] <= best[0] + best[1]]
-        best = min(within, key=lambda j: (len(j[2]), j[0]))
-    return best[2], best[3], table
+            entry = {"frames": [specs[i].name for i in subset], "orientation_less": olf,
+                     "loo_cost_m": row["loo_cost_m"], "loo_se_m": row["loo_se_m"]}
+            if "folds_m" in row:
+                entry["folds_m"] = row["folds_m"]
+            table.append(entry)
+            judged.append((entry, list(subset), chosen))
+    if not at_most:
+        best = min(judged, key=lambda j: j[0]["loo_cost_m"])
+    elif all(not np.isfinite(j[0]["loo_cost_m"]) for j in judged):  # nothing judged (too few demonstrations)
+        best = min(judged, key=lambda j: len(j[1]))
+    else:
+        pick = one_standard_error([j[0] for j in judged], lambda r: (len(r["frames"]),))
+        best = next(j for j in judged if j[0] is pick)
+    return best[1], best[2], table
 
 
 def yaw_order(yaw: np.ndarray, frame_angles: np.ndarray) -> int:

@@ -23,7 +23,8 @@ import pytest
 
 from genlfd.errors import InvalidInput
 from genlfd.frame_spec import FrameSpec
-from genlfd.model_choice import COMPONENT_GRID, one_standard_error, ring_leave_one_out_costs, ring_specs
+from genlfd.held_out import one_standard_error
+from genlfd.model_choice import COMPONENT_GRID, ring_leave_one_out_costs, ring_specs
 from genlfd.pipeline import train
 
 T = 100

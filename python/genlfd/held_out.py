@@ -1,0 +1,57 @@
+"""Choosing among candidates judged on held-out demonstrations (leave-one-out): the rules that
+every choice ``genlfd train`` makes from the demonstrations shares (the relevant frames,
+:func:`genlfd.orientation.choose_frames`; the model, K and group size, :mod:`genlfd.model_choice`).
+
+A row is a candidate's judgement: ``loo_cost_m`` (the mean held-out x-y distance, metres),
+``loo_se_m`` (its standard error over the folds) and, where known, ``folds_m`` (the cost of each
+held-out demonstration).
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+import numpy as np
+
+from genlfd.errors import InvalidInput
+
+
+def one_standard_error(rows: Sequence[dict], simplicity: Callable[[dict], tuple]) -> dict:
+    """The simplest row (lowest ``simplicity(row)``) whose ``loo_cost_m`` is within one standard
+    error of the lowest cost; rows without a cost (None, NaN) never win.
+
+    Rows judged on the same folds (``folds_m``, the per-demonstration costs) are compared paired:
+    within when the mean of its fold-by-fold excess over the best is at most that excess's
+    standard error. The folds differ far more from each other than the candidates do on one fold
+    (a demonstration with an obstacle in its way is hard for every K), so the unpaired standard
+    error of the best hid consistent losses: on the workcell's obstacle task it let K = 4 in
+    (5.2 +- 1.6 cm against 4.6 cm at K = 12), and success over 20 scenes fell from 1.00 to 0.70.
+    Rows without folds use the best's ``loo_se_m``."""
+    scored = [r for r in rows if r.get("loo_cost_m") is not None and np.isfinite(r["loo_cost_m"])]
+    if not scored:
+        raise InvalidInput("no candidate could be judged on held-out demonstrations (every fit failed)")
+    best = min(scored, key=lambda r: r["loo_cost_m"])
+
+    def within(r: dict) -> bool:
+        a, b = r.get("folds_m"), best.get("folds_m")
+        if a is None or b is None or len(a) != len(b) or len(a) < 2:
+            return r["loo_cost_m"] <= best["loo_cost_m"] + best["loo_se_m"]
+        excess = np.asarray(a, float) - np.asarray(b, float)
+        return excess.mean() <= excess.std(ddof=1) / np.sqrt(len(excess))
+
+    return min((r for r in scored if within(r)), key=lambda r: (simplicity(r), r["loo_cost_m"]))
+
+
+def least_error(rows: Sequence[dict]) -> dict:
+    """The row of least ``loo_cost_m`` (the first of equals). K is chosen so: the held-out error is
+    a mean x-y distance over the whole path and does not see where the path must be precise, such
+    as the grasp. Fewer components within one standard error of the best lost grasps: in the
+    workcell, K = 6 on the obstacle task let 4 of 20 cubes slip past the fingers, against none at
+    K = 10-12 (evaluate --task all --trials 20 --seed 1)."""
+    scored = [r for r in rows if r.get("loo_cost_m") is not None and np.isfinite(r["loo_cost_m"])]
+    if not scored:
+        raise InvalidInput("no candidate could be judged on held-out demonstrations (every fit failed)")
+    return min(scored, key=lambda r: r["loo_cost_m"])
+
+
+__all__ = ["least_error", "one_standard_error"]
