@@ -48,7 +48,8 @@ class FrameGroups:
         self.group_of = np.asarray(cpp.group_of, dtype=int).reshape(-1)
         self.offsets = [np.asarray(o).reshape(-1, 3) for o in cpp.offsets]
         self.offset_spread_m = [np.asarray(s).reshape(-1) for s in cpp.offset_spread_m]
-        self.heights_m = np.asarray(cpp.heights_m, float).reshape(-1)
+        heights = np.asarray(cpp.heights_m, float).reshape(-1)  # empty for groups restored from a version 2 file
+        self.heights_m = heights if heights.size else np.zeros(self.group_of.size)
         self.rule = "thesis" if str(cpp.rule).endswith("THESIS") else "tolerance"
         self.epsilon = float(cpp.epsilon)
         self.truncated = bool(cpp.truncated)
