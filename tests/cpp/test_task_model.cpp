@@ -301,8 +301,11 @@ TEST_CASE("image task model on a thesis task: save/load keeps localisation, 8 th
   for (int g = 0; g < im.groups.n_groups(); ++g) order[g] = g;
   std::stable_sort(order.begin(), order.end(),
                    [&](int a, int b) { return im.groups.members[a].size() > im.groups.members[b].size(); });
-  std::vector<FrameSpec> specs = {{"g" + std::to_string(order[0]), FrameSpec::Kind::Group, true, order[0], {}},
-                                  {"g" + std::to_string(order[1]), FrameSpec::Kind::Group, false, order[1], {}}};
+  // The anchor spelt out: `{}` would value-initialise an Eigen vector, which leaves it
+  // uninitialised (the member's `= Zero()` applies only when the initialiser is left out).
+  const Eigen::Vector2d at_lead = Eigen::Vector2d::Zero();
+  std::vector<FrameSpec> specs = {{"g" + std::to_string(order[0]), FrameSpec::Kind::Group, true, order[0], at_lead},
+                                  {"g" + std::to_string(order[1]), FrameSpec::Kind::Group, false, order[1], at_lead}};
   std::vector<Demonstration> demos;
   for (int m = 0; m < M; ++m) {
     Eigen::MatrixX3d leads(2, 3);
