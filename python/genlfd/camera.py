@@ -66,11 +66,26 @@ def _number(d: Mapping[str, Any], key: str, where: str) -> float:
     return float(v)
 
 
+_MAX_INT = 2 ** 31 - 1  # image sizes are C++ ints in the core
+
+
 def _integer(d: Mapping[str, Any], key: str, where: str) -> int:
     v = _number(d, key, where)
-    if v != int(v) or v <= 0:
-        raise ModelFormatError(f"{where}: '{key}' must be a positive integer, got {d[key]!r}")
+    if v != int(v) or not 0 < v <= _MAX_INT:
+        raise ModelFormatError(f"{where}: '{key}' must be a positive integer of at most {_MAX_INT}, got {d[key]!r}")
     return int(v)
+
+
+def _image_size(width: Any, height: Any) -> tuple[int, int]:
+    """(width, height) as the core's ints; InvalidInput unless both are positive integers it holds."""
+    try:
+        ok = all(int(v) == v and 0 < int(v) <= _MAX_INT for v in (width, height))
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
+        raise InvalidInput(f"width and height must be positive integers of at most {_MAX_INT} pixels, "
+                           f"got {width!r} x {height!r}")
+    return int(width), int(height)
 
 
 def _vector(d: Mapping[str, Any], key: str, shape: tuple[int, ...], where: str) -> np.ndarray:
@@ -118,8 +133,7 @@ class Camera:
             raise InvalidInput(f"rotation must have shape (3, 3), got {rot.shape}")
         if pos.shape != (3,):
             raise InvalidInput(f"position must have shape (3,), got {pos.shape}")
-        if int(width) != width or int(height) != height:
-            raise InvalidInput(f"width and height must be integers, got {width!r} x {height!r}")
+        width, height = _image_size(width, height)
         self._cpp = _genlfd.Camera(
             _genlfd.Intrinsics(float(fx), float(fy), float(cx), float(cy), int(width), int(height)), rot, pos,
             float(plane_z))
@@ -182,6 +196,7 @@ class Camera:
         pos = np.asarray(position_world, dtype=np.float64)
         if pos.shape != (3,):
             raise InvalidInput(f"position_world must have shape (3,), got {pos.shape}")
+        width, height = _image_size(width, height)
         cpp = _genlfd.Camera.downward_ideal(pos, float(distance_to_plane), float(perspective_angle),
                                             int(width), int(height))
         spec = {"type": "downward-ideal", "position_world_m": pos.tolist(),
