@@ -6,6 +6,9 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
 
 #include "genlfd/errors.hpp"
 #include "genlfd/metrics.hpp"
@@ -13,9 +16,9 @@
 namespace genlfd {
 namespace {
 
-// The learnt side is taken where the stretch runs near the centre, so both arcs are alike: a far
-// arc much longer than the near one must be covered in the stretch's few samples, faster than an
-// arm follows (measured: the tracking error of the workcell's arm reached decimetres).
+// The learnt side is taken where its way round is at most this much longer than the other: a
+// much longer way must be covered in the stretch's few samples, faster than an arm follows
+// (measured with arcs alone: the tracking error of the workcell's arm reached decimetres).
 constexpr double kFarSide = 1.5;
 
 void check_path(const Eigen::Ref<const Eigen::MatrixXd>& xy, const char* what) {
@@ -23,14 +26,81 @@ void check_path(const Eigen::Ref<const Eigen::MatrixXd>& xy, const char* what) {
   if (!xy.leftCols(3).allFinite()) throw InvalidInput(std::string(what) + ": x, y, z must be finite");
 }
 
-// Where the segment p -> q (p outside or on the circle, q inside, or the reverse) meets the circle.
-Eigen::Vector2d crossing(const Eigen::Vector2d& inside, const Eigen::Vector2d& outside, const Eigen::Vector2d& c,
-                         double r) {
-  const Eigen::Vector2d d = outside - inside, f = inside - c;
-  const double a = d.squaredNorm(), b = 2 * f.dot(d), k = f.squaredNorm() - r * r;  // k < 0
-  if (a <= 0) return inside;
-  const double s = (-b + std::sqrt(std::max(b * b - 4 * a * k, 0.0))) / (2 * a);  // the root in [0, 1]
-  return inside + std::clamp(s, 0.0, 1.0) * d;
+// x-y of sample i.
+Eigen::Vector2d xy_of(const Eigen::Ref<const Eigen::MatrixXd>& xyz, Eigen::Index i) {
+  return xyz.row(i).head<2>().transpose();
+}
+
+// Does the segment a-b come within radius of c?
+bool blocked(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c, double radius) {
+  const Eigen::Vector2d d = b - a;
+  const double s = d.squaredNorm() > 0 ? std::clamp((c - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (a + s * d - c).norm() < radius;
+}
+
+// The way a path went round (or would go round) a circle: the longest stretch of samples about
+// [first, last] whose chord the circle blocks and whose samples all run along that chord (each
+// within the radius of its ends, as seen along it). A detour bulges sideways but keeps heading
+// for where it rejoins its way; a leg that goes back the way it came does not, and is no part of
+// it. The teacher's first waypoint round a block 13 cm away lies 16-30 cm from it, so the detour
+// begins beyond any fixed reach of the circle (measured on the workcell's obstacle task).
+// Returns [first, last] unchanged when no longer stretch qualifies.
+std::pair<Eigen::Index, Eigen::Index> detour_stretch(const Eigen::Ref<const Eigen::MatrixXd>& xyz,
+                                                     const Eigen::Vector2d& c, double radius, Eigen::Index first,
+                                                     Eigen::Index last) {
+  const Eigen::Index T = xyz.rows();
+  auto along_chord = [&](Eigen::Index i, Eigen::Index j) {
+    const Eigen::Vector2d a = xy_of(xyz, i), d = xy_of(xyz, j) - a;
+    const double length = d.norm();
+    if (length <= 0) return false;
+    for (Eigen::Index k = i + 1; k < j; ++k) {
+      const double s = (xy_of(xyz, k) - a).dot(d) / length;
+      if (s < -radius || s > length + radius) return false;
+    }
+    return true;
+  };
+  for (Eigen::Index span = T - 1; span > last - first; --span)
+    for (Eigen::Index i = std::max<Eigen::Index>(0, last - span); i <= first && i + span < T; ++i)
+      if (blocked(xy_of(xyz, i), xy_of(xyz, i + span), c, radius) && along_chord(i, i + span)) return {i, i + span};
+  return {first, last};
+}
+
+// A way from P to Q: straight, or along the tangent to a circle, round its arc (from the angle
+// `from`, turning by `sweep`) and along the tangent on to Q.
+struct Way {
+  Eigen::Vector2d P, Q, c = Eigen::Vector2d::Zero();
+  double r = 0.0, from = 0.0, sweep = 0.0;
+  bool round = false;
+
+  Eigen::Vector2d on_circle(double angle) const { return c + r * Eigen::Vector2d(std::cos(angle), std::sin(angle)); }
+  double in() const { return round ? (on_circle(from) - P).norm() : 0.0; }
+  double arc() const { return round ? r * std::abs(sweep) : 0.0; }
+  double length() const { return round ? in() + arc() + (Q - on_circle(from + sweep)).norm() : (Q - P).norm(); }
+  Eigen::Vector2d at(double d) const {  // d in [0, length()] along the way
+    if (!round) {
+      const double L = length();
+      return L > 0 ? P + std::clamp(d / L, 0.0, 1.0) * (Q - P) : P;
+    }
+    const double a = in(), b = arc();
+    if (d <= a) return a > 0 ? P + (d / a) * (on_circle(from) - P) : P;
+    if (d <= a + b) return on_circle(from + (b > 0 ? (d - a) / b : 0.0) * sweep);
+    const Eigen::Vector2d t2 = on_circle(from + sweep);
+    const double rest = (Q - t2).norm();
+    return rest > 0 ? t2 + std::min(1.0, (d - a - b) / rest) * (Q - t2) : Q;
+  }
+};
+
+// Moves samples first+1 .. last-1 onto `way`, each as far along it as it was along the stretch
+// (by x-y path length), so a part of the stretch that does not move in x-y (a lift, a descent, a
+// pause) stays together; the ends and z are kept.
+void place_along(Eigen::Ref<Eigen::MatrixXd> xyz, Eigen::Index first, Eigen::Index last, const Way& way) {
+  std::vector<double> along{0.0};
+  for (Eigen::Index i = first + 1; i <= last; ++i) along.push_back(along.back() + (xy_of(xyz, i) - xy_of(xyz, i - 1)).norm());
+  const double L = way.length();
+  for (Eigen::Index i = first + 1; i < last; ++i) {
+    const double f = along.back() > 0 ? along[static_cast<size_t>(i - first)] / along.back() : 0.0;
+    xyz.row(i).head<2>() = way.at(f * L).transpose();
+  }
 }
 
 }  // namespace
@@ -49,13 +119,13 @@ double closest_approach(const Eigen::Ref<const Eigen::MatrixXd>& xyz, const Eige
 }
 
 int keep_out(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& centre, double radius, double top,
-             const Eigen::Vector2d& side) {
+             const Eigen::Vector2d& side, bool whole_way) {
   if (!std::isfinite(radius) || radius < 0)
     throw InvalidInput("keep_out: the radius must be finite and >= 0, got " + std::to_string(radius));
   check_path(xyz, "keep_out");
   const Eigen::Index T = xyz.rows();
   const double ceiling = top + radius;
-  auto beside = [&](Eigen::Index i) { return (xyz.row(i).head<2>().transpose() - centre).norm() < radius; };
+  auto beside = [&](Eigen::Index i) { return (xy_of(xyz, i) - centre).norm() < radius; };
   auto inside = [&](Eigen::Index i) { return beside(i) && xyz(i, 2) < ceiling; };
   int moved = 0;
   for (Eigen::Index i = 0; i < T;) {
@@ -65,36 +135,35 @@ int keep_out(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& centre, dou
     const Eigen::Index first = i;
     i = j + 1;
     if (first == 0 || j == T - 1 || beside(first - 1) || beside(j + 1)) continue;
-    const Eigen::Vector2d a = crossing(xyz.row(first).head<2>().transpose(), xyz.row(first - 1).head<2>().transpose(),
-                                       centre, radius);
-    const Eigen::Vector2d b = crossing(xyz.row(j).head<2>().transpose(), xyz.row(j + 1).head<2>().transpose(), centre,
-                                       radius);
-    // The arc from a to b on the side learnt (the one whose middle points along side) where that
-    // is at most kFarSide times as long as the shorter one, else the shorter. Samples go onto it
-    // in proportion to how far along the stretch they lie, so a stretch that wanders inside the
-    // circle still maps onto the arc in order, without jumps.
-    const double ta = std::atan2(a.y() - centre.y(), a.x() - centre.x());
-    const double tb = std::atan2(b.y() - centre.y(), b.x() - centre.x());
-    double minor = std::remainder(tb - ta, 2 * kPi);  // in [-pi, pi]
-    double sweep = minor;
-    if (!side.isZero() && std::abs(minor) > 1e-9) {
-      const double major = minor - std::copysign(2 * kPi, minor);
-      auto middle = [&](double d) { return Eigen::Vector2d(std::cos(ta + d / 2), std::sin(ta + d / 2)).dot(side); };
-      if (middle(major) > middle(minor) && std::abs(major) <= kFarSide * std::abs(minor)) sweep = major;
-    }
-    std::vector<double> along{0.0};
-    Eigen::Vector2d last = a;
-    for (Eigen::Index k = first; k <= j; ++k) {
-      along.push_back(along.back() + (xyz.row(k).head<2>().transpose() - last).norm());
-      last = xyz.row(k).head<2>().transpose();
-    }
-    const double total = along.back() + (b - last).norm();
-    for (Eigen::Index k = first; k <= j; ++k) {
-      const double f = total > 0 ? along[static_cast<size_t>(k - first + 1)] / total : 0.5;
-      const double t = ta + f * sweep;
-      xyz.row(k).head<2>() = (centre + radius * Eigen::Vector2d(std::cos(t), std::sin(t))).transpose();
-      ++moved;
-    }
+    // The whole way round, as the teacher went: from where the path set off towards the circle
+    // (detour_stretch) along the tangent, round the arc, and along the tangent to where it goes
+    // on. Pushing only the samples inside onto the arc headed the path at the obstacle and turned
+    // it there, low and close, where the arm touched the block (workcell obstacle task, 1 of 40).
+    const auto [p, q] = whole_way ? detour_stretch(xyz, centre, radius, first - 1, j + 1)
+                                  : std::pair<Eigen::Index, Eigen::Index>{first - 1, j + 1};
+    const Eigen::Vector2d P = xy_of(xyz, p), Q = xy_of(xyz, q);
+    const double tp = std::atan2(P.y() - centre.y(), P.x() - centre.x());
+    const double tq = std::atan2(Q.y() - centre.y(), Q.x() - centre.x());
+    const double ap = std::acos(std::min(1.0, radius / std::max((P - centre).norm(), radius)));
+    const double aq = std::acos(std::min(1.0, radius / std::max((Q - centre).norm(), radius)));
+    // Going round counter-clockwise (s = +1) the path touches the circle at tp + ap and leaves it
+    // at tq - aq; clockwise, the mirror. The side learnt (the way whose arc's middle points along
+    // side) where it is at most kFarSide times as long as the other way, else the shorter.
+    auto way_round = [&](double s) {
+      const double from = tp + s * ap, to = tq - s * aq;
+      const double sweep = s * std::fmod(std::fmod(s * (to - from), 2 * kPi) + 2 * kPi, 2 * kPi);
+      return Way{P, Q, centre, radius, from, sweep, true};
+    };
+    const Way ccw = way_round(1.0), cw = way_round(-1.0);
+    const bool ccw_shorter = ccw.length() <= cw.length();
+    Way way = ccw_shorter ? ccw : cw;
+    const Way& other = ccw_shorter ? cw : ccw;
+    auto middle = [&](const Way& v) { return (v.on_circle(v.from + v.sweep / 2) - centre).dot(side); };
+    if (!side.isZero() && middle(other) > middle(way) && other.length() <= kFarSide * way.length()) way = other;
+    if (!blocked(P, Q, centre, radius)) way = Way{P, Q};  // the straight way already passes
+    place_along(xyz, p, q, way);
+    moved += static_cast<int>(q - p - 1);
+    i = std::max(i, q);
   }
   return moved;
 }
@@ -105,7 +174,7 @@ int straighten_detour(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& ce
   check_path(xyz, "straighten_detour");
   const Eigen::Index T = xyz.rows();
   const double reach = 2 * radius;
-  auto distance = [&](Eigen::Index i) { return (xyz.row(i).head<2>().transpose() - centre).norm(); };
+  auto distance = [&](Eigen::Index i) { return (xy_of(xyz, i) - centre).norm(); };
   Eigen::Index closest = -1;
   for (Eigen::Index i = 0; i < T; ++i)
     if (xyz(i, 2) < top && (closest < 0 || distance(i) < distance(closest))) closest = i;
@@ -113,18 +182,11 @@ int straighten_detour(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& ce
   Eigen::Index first = closest, last = closest;
   while (first > 0 && distance(first - 1) < reach) --first;
   while (last + 1 < T && distance(last + 1) < reach) ++last;
-  const Eigen::Vector2d a = xyz.row(first).head<2>().transpose(), b = xyz.row(last).head<2>().transpose();
-  // Does the segment a-b come within the radius?
-  const Eigen::Vector2d d = b - a;
-  const double s = d.squaredNorm() > 0 ? std::clamp((centre - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
-  if (last - first < 2 || (a + s * d - centre).norm() >= radius) return 0;
-  std::vector<double> along{0.0};
-  for (Eigen::Index i = first + 1; i <= last; ++i)
-    along.push_back(along.back() + (xyz.row(i).head<2>() - xyz.row(i - 1).head<2>()).norm());
-  for (Eigen::Index i = first + 1; i < last; ++i) {
-    const double f = along[static_cast<size_t>(i - first)] / along.back();
-    xyz.row(i).head<2>() = ((1 - f) * a + f * b).transpose();
-  }
+  // Not the keep-out's detour where the chord of the stretch within reach stays outside the
+  // radius: the keep-out would not bend it back (a path round something else, or passing by).
+  if (last - first < 2 || !blocked(xy_of(xyz, first), xy_of(xyz, last), centre, radius)) return 0;
+  std::tie(first, last) = detour_stretch(xyz, centre, radius, first, last);
+  place_along(xyz, first, last, Way{xy_of(xyz, first), xy_of(xyz, last)});
   return static_cast<int>(last - first - 1);
 }
 

@@ -1,4 +1,4 @@
-// genlfd keep-outs (keep_out.hpp): the push onto the circle against hand-derived arcs, what is
+// genlfd keep-outs (keep_out.hpp): the way round the circle against hand-derived tangents and arcs, what is
 // left alone (path ends, stretches from above, paths over the object), the leave-one-out
 // judgement on hand-built demonstrations with an obstacle in the way of some and a distractor, and
 // the straightening of a detour against its hand-built chord.
@@ -45,36 +45,56 @@ Scenes five_scenes() {
 
 }  // namespace
 
-TEST_CASE("keep_out moves a stretch inside the circle onto the minor arc, in order, on the side it runs") {
+TEST_CASE("keep_out takes a path through the circle the taut way round: tangent, arc, tangent") {
+  // The line y = 0.05 from x = -1 to 1 (41 samples) through the circle r = 0.2 about the origin.
+  // By hand: from P = (-1, 0.05) the tangent touches the circle where the radius makes
+  // acos(r / |P|) = 1.369813 rad with P's direction (pi - 0.049958); over the top (the path's own
+  // side, the shorter way) it touches at 3.091634 - 1.369813 = 1.721821 rad and, by symmetry,
+  // leaves at pi - 1.721821 = 1.419772 rad towards Q = (1, 0.05). Length: two tangents of
+  // sqrt(|P|^2 - r^2) = 0.981071 and the arc 0.2 * 0.302049: 2.022552.
   Eigen::MatrixXd p = line(0.05);
   const Eigen::MatrixXd before = p;
   const int moved = keep_out(p, Eigen::Vector2d::Zero(), 0.2);
-  // By hand: samples at x = -0.15 .. 0.15 (step 0.05) lie inside (x^2 + 0.05^2 < 0.04): 7 of them.
-  CHECK(moved == 7);
-  double angle = M_PI;
-  for (int i = 0; i < p.rows(); ++i) {
-    const double x = before(i, 0);
-    if (x * x + 0.0025 < 0.04 - 1e-12) {
-      CHECK(p.row(i).head<2>().norm() == Approx(0.2));  // on the circle
-      CHECK(p(i, 1) > 0.05);                            // round the path's own side (+y)
-      const double a = std::atan2(p(i, 1), p(i, 0));
-      CHECK(a < angle);  // in order along the arc, from the entry (x < 0) to the exit
-      angle = a;
-    } else {
-      CHECK(p.row(i) == before.row(i));
+  CHECK(moved == 39);  // the whole way, every sample but the ends
+  CHECK(p.row(0) == before.row(0));
+  CHECK(p.row(40) == before.row(40));
+  double length = 0;
+  for (int i = 0; i < 41; ++i) {
+    CHECK(p.row(i).head<2>().norm() >= 0.2 - 1e-9);  // nowhere inside
+    CHECK(p(i, 1) >= 0.05 - 1e-12);                   // round the path's own side (+y)
+    if (i > 0) {
+      length += (p.row(i) - p.row(i - 1)).head<2>().norm();
+      CHECK(p(i, 0) > p(i - 1, 0));  // in order
     }
   }
-  CHECK(p(20, 0) == Approx(0.0).margin(1e-12));  // the middle sample at the arc's middle, by symmetry
-  CHECK(p.col(2) == before.col(2));              // heights untouched
+  // Samples 0.05 apart on the way cut its two corners only by a hair (the arc is 6 cm long).
+  CHECK(length == Approx(2.022552).margin(2e-3));
+  // The middle sample at the middle of the way, the top of the circle, by symmetry; and a sample on
+  // the first tangent: sample 10 is 0.5 along the line, so 0.5 / 2 * 2.022552 along the way.
+  CHECK(p(20, 0) == Approx(0.0).margin(1e-9));
+  CHECK(p(20, 1) == Approx(0.2).margin(1e-4));
+  const Eigen::Vector2d P(-1.0, 0.05), T1 = 0.2 * Eigen::Vector2d(std::cos(1.721821), std::sin(1.721821));
+  const Eigen::Vector2d on_tangent = P + (T1 - P).normalized() * (0.25 * 2.022552);
+  CHECK((p.row(10).head<2>().transpose() - on_tangent).norm() < 1e-4);  // to the digits above
+  CHECK(p.col(2) == before.col(2));  // heights untouched
   // The other side: a path at y = -0.05 goes round below.
   Eigen::MatrixXd q = line(-0.05);
   keep_out(q, Eigen::Vector2d::Zero(), 0.2);
-  CHECK(q(20, 1) == Approx(-0.2));
-  // A side learnt (-y) takes the path at y = +0.05 round below, the long way.
+  CHECK(q(20, 1) == Approx(-0.2).margin(1e-4));
+  // A side learnt (-y) takes the path at y = +0.05 round below, the way 2.06 m long (within 1.5
+  // times the 2.02 m over the top).
   Eigen::MatrixXd r = line(0.05);
   keep_out(r, Eigen::Vector2d::Zero(), 0.2, INFINITY, Eigen::Vector2d(0.0, -1.0));
-  CHECK(r(20, 1) == Approx(-0.2));
-  for (int i = 15; i <= 25; ++i) CHECK(r.row(i).head<2>().norm() >= 0.2 - 1e-12);
+  CHECK(r(20, 1) == Approx(-0.2).margin(1e-3));
+  for (int i = 0; i < 41; ++i) CHECK(r.row(i).head<2>().norm() >= 0.2 - 1e-9);
+  // Only the stretch inside and its neighbours (whole_way = false): the samples x = -0.15 .. 0.15
+  // lie inside (x^2 + 0.05^2 < 0.04), so those 7 go round, between samples x = -0.2 and 0.2.
+  Eigen::MatrixXd s = line(0.05);
+  CHECK(keep_out(s, Eigen::Vector2d::Zero(), 0.2, INFINITY, Eigen::Vector2d::Zero(), false) == 7);
+  for (int i = 0; i < 41; ++i) {
+    if (std::abs(before(i, 0)) > 0.175) CHECK(s.row(i) == before.row(i));
+    CHECK(s.row(i).head<2>().norm() >= 0.2 - 1e-9);
+  }
 }
 
 TEST_CASE("keep_out leaves alone a path beside the circle, over the object, or ending inside it") {
@@ -98,11 +118,23 @@ TEST_CASE("keep_out leaves alone a path beside the circle, over the object, or e
 TEST_CASE("a path through the centre goes round one side, continuously") {
   Eigen::MatrixXd p = line(0.0);
   keep_out(p, Eigen::Vector2d::Zero(), 0.21);
-  for (int i = 1; i < p.rows(); ++i) CHECK((p.row(i).head<2>() - p.row(i - 1).head<2>()).norm() < 0.22);
+  for (int i = 1; i < p.rows(); ++i) CHECK((p.row(i).head<2>() - p.row(i - 1).head<2>()).norm() < 0.06);
   int up = 0, down = 0;
   for (int i = 0; i < p.rows(); ++i) (p(i, 1) > 1e-9 ? up : (p(i, 1) < -1e-9 ? down : up)) += std::abs(p(i, 1)) > 1e-9;
   CHECK((up == 0 || down == 0));
-  CHECK(up + down == 9);  // x = -0.2 .. 0.2 (step 0.05) lie inside
+  CHECK(up + down == 39);  // the whole way round: every sample but the ends leaves the line
+}
+
+TEST_CASE("keep_out leaves a leg back the way the path came out of the way round") {
+  // Out from (-1, 0) through the circle to (1, 0), then back to (-1, 0.6): the way round ends
+  // where the path turns back (the chord to a later sample would have it run backwards).
+  Eigen::MatrixXd p(61, 3);
+  for (int i = 0; i <= 40; ++i) p.row(i) << -1.0 + 0.05 * i, 0.0, 0.1;
+  for (int i = 41; i < 61; ++i) p.row(i) << 1.0 - 0.1 * (i - 40), 0.03 * (i - 40), 0.1;
+  const Eigen::MatrixXd before = p;
+  keep_out(p, Eigen::Vector2d::Zero(), 0.2);
+  for (int i = 43; i < 61; ++i) CHECK(p.row(i) == before.row(i));
+  for (int i = 0; i < 61; ++i) CHECK(p.row(i).head<2>().norm() >= 0.2 - 1e-9);
 }
 
 TEST_CASE("KeepOut::world_centre turns the centre with its lead") {
@@ -123,8 +155,10 @@ TEST_CASE("judge_keep_out keeps an object the demonstrations went round, drops o
   CHECK(e.clearance == Approx(clear));
   CHECK(e.in_the_way == std::vector<char>{1, 0, 1, 1, 0});
   CHECK(e.mean_with < e.mean_without);
-  CHECK(e.side.y() < -0.99);  // every detour's closest point lies straight below its centre
-  CHECK(e.side.x() == Approx(0.0).margin(1e-9));
+  // Every detour's closest points lie on its arc, which runs within 0.1 rad of straight below
+  // the centre (the obstacles stand off the line's middle, so the tangents touch unevenly).
+  CHECK(e.side.y() < -0.99);
+  CHECK(std::abs(e.side.x()) < 0.1);
   const KeepOutEvidence d = judge_keep_out(demos, held, far);
   CHECK_FALSE(d.kept);
   CHECK(d.mean_with == Approx(d.mean_without));
@@ -172,17 +206,18 @@ TEST_CASE("judge_keep_out leaves out the scenes an object was not seen in, as if
 }
 
 TEST_CASE("judge_keep_out drops a circle the held-out paths entered when keeping them out makes them worse") {
-  // Every demonstration passes 0.16 above the object (y = +0.16); every held-out reproduction
-  // runs 0.08 below it, inside the circle no demonstration entered. Pushed out on the shorter arc
-  // (below; the upper one is twice as long), the held-out paths end up farther from the
-  // demonstrations: in the way of all five, yet the keep-out costs more than a standard error
-  // (here 0: all folds alike), so it is dropped.
+  // Every demonstration passes 0.16 above the object (y = +0.16, x from -0.25 to 0.25); every
+  // held-out reproduction runs 0.155 below it, inside the circle no demonstration entered. The way
+  // round above, the side learnt, is 0.856 m against 0.500 m below (by hand: tangents of 0.2469 m
+  // from the ends, arcs of 2.2606 and 0.0402 rad at 0.16 m), beyond 1.5 times: so they go round
+  // below and end up farther from the demonstrations. In the way of all five, yet the keep-out
+  // costs more than a standard error (here 0: all folds alike), so it is dropped.
   std::vector<Eigen::MatrixXd> demos, held;
   std::vector<Eigen::Vector2d> centres;
   for (int m = 0; m < 5; ++m) {
-    demos.push_back(line(0.16));
-    held.push_back(line(-0.08));
-    centres.emplace_back(0.1 * m - 0.2, 0.0);
+    demos.push_back(line(0.16, 0.1, 41, -0.25, 0.25));
+    held.push_back(line(-0.155, 0.1, 41, -0.25, 0.25));
+    centres.emplace_back(0.0, 0.0);
   }
   const KeepOutEvidence e = judge_keep_out(demos, held, centres);
   CHECK(e.in_the_way == std::vector<char>(5, 1));
@@ -192,9 +227,9 @@ TEST_CASE("judge_keep_out drops a circle the held-out paths entered when keeping
 
 TEST_CASE("straighten_detour puts a detour round the centre back on its chord, by path length") {
   // A trapezoid round the origin, by hand: (-0.4, 0) -> (-0.1, -0.15) -> (0.1, -0.15) -> (0.4, 0),
-  // 10 samples a leg, then a vertical descent at (0.4, 0). Radius 0.15, so the detour is what lies
-  // within 0.3 of the origin: from (-0.4, 0)'s leg, where it crosses 0.3, to the matching point of
-  // the last leg; the chord between them runs along y ~ -0.1 (inside the radius: straightened).
+  // 10 samples a leg, then a vertical descent at (0.4, 0). Radius 0.15: the stretch within 0.3 of
+  // the origin has a chord inside the radius (a detour), and the whole path from (-0.4, 0) runs
+  // along the chord to (0.4, 0), which passes through the centre: all of it goes onto that chord.
   Eigen::MatrixXd p(41, 3);
   const Eigen::Vector2d corners[] = {{-0.4, 0.0}, {-0.1, -0.15}, {0.1, -0.15}, {0.4, 0.0}};
   for (int leg = 0; leg < 3; ++leg)
@@ -205,29 +240,35 @@ TEST_CASE("straighten_detour puts a detour round the centre back on its chord, b
   for (int i = 30; i < 41; ++i) p.row(i) << 0.4, 0.0, 0.1 - 0.005 * (i - 30);  // the descent
   const Eigen::MatrixXd before = p;
   const int moved = straighten_detour(p, Eigen::Vector2d::Zero(), 0.15);
-  CHECK(moved > 0);
-  // Every sample within the reach lies on the segment between the stretch's end samples, in
-  // order, at the fraction of the stretch's x-y length it had; z is kept.
-  int first = -1, last = -1;
-  for (int i = 0; i < 41; ++i)
-    if (before.row(i).head<2>().norm() < 0.3) {
-      if (first < 0) first = i;
-      last = i;
-    }
-  REQUIRE(first > 0);
-  REQUIRE(last < 30);
-  CHECK(moved == last - first - 1);
-  const Eigen::Vector2d a = before.row(first).head<2>().transpose(), b = before.row(last).head<2>().transpose();
-  std::vector<double> along{0.0};
-  for (int i = first + 1; i <= last; ++i)
-    along.push_back(along.back() + (before.row(i) - before.row(i - 1)).head<2>().norm());
-  for (int i = first; i <= last; ++i) {
-    const double f = along[static_cast<size_t>(i - first)] / along.back();
-    CHECK((p.row(i).head<2>().transpose() - ((1 - f) * a + f * b)).norm() < 1e-12);
+  CHECK(moved == 39);
+  // Each sample on y = 0 at the fraction of the trapezoid's x-y length it had: legs of
+  // sqrt(0.3^2 + 0.15^2) = 0.335410, 0.2 and 0.335410, 0.870820 in all, onto 0.8.
+  const double leg = std::hypot(0.3, 0.15), total = 2 * leg + 0.2;
+  for (int i = 0; i < 41; ++i) {
+    const double along = i <= 10 ? leg * i / 10 : i <= 20 ? leg + 0.2 * (i - 10) / 10
+                                               : i <= 30 ? leg + 0.2 + leg * (i - 20) / 10 : total;
+    CHECK(p(i, 0) == Approx(-0.4 + 0.8 * along / total).margin(1e-12));
+    CHECK(p(i, 1) == Approx(0.0).margin(1e-12));
   }
-  CHECK(p.col(2).isApprox(before.col(2)));
-  CHECK(p.topRows(first + 1).isApprox(before.topRows(first + 1)));
-  CHECK(p.bottomRows(41 - last).isApprox(before.bottomRows(41 - last)));
+  CHECK(p.col(2) == before.col(2));
+}
+
+TEST_CASE("straighten_detour takes the whole detour, also where it begins beyond twice the radius") {
+  // The teacher's way round a block: from (-0.6, 0) to (-0.2, -0.15), along y = -0.15 to
+  // (0.2, -0.15), on to (0.6, 0): 10 samples a leg. Radius 0.15, its closest approach (reach 0.3):
+  // the stretch within reach runs from x = -0.27 to 0.27 (its chord at y = -0.125, inside the
+  // radius), but the detour is the whole polygon, whose chord runs through the centre.
+  Eigen::MatrixXd p(31, 3);
+  const Eigen::Vector2d corners[] = {{-0.6, 0.0}, {-0.2, -0.15}, {0.2, -0.15}, {0.6, 0.0}};
+  for (int leg = 0; leg < 3; ++leg)
+    for (int i = 0; i < 10; ++i)
+      p.row(leg * 10 + i) << ((1 - i / 10.0) * corners[leg] + i / 10.0 * corners[leg + 1]).transpose(), 0.2;
+  p.row(30) << 0.6, 0.0, 0.2;
+  CHECK(straighten_detour(p, Eigen::Vector2d::Zero(), 0.15) == 29);
+  double length = 0;
+  for (int i = 1; i < 31; ++i) length += (p.row(i) - p.row(i - 1)).head<2>().norm();
+  CHECK(length == Approx(1.2).margin(1e-12));
+  CHECK(p.col(1).cwiseAbs().maxCoeff() < 1e-12);
 }
 
 TEST_CASE("straighten_detour keeps a lift in place and leaves detours that are not the keep-out's") {

@@ -167,8 +167,11 @@ TEST_CASE("a task model keeps its paths out of its obstacles where they are foun
   CHECK(d.minCoeff() >= 0.05 - 1e-9);
   const Eigen::VectorXd d_free = (free.values.middleCols(1, 2).rowwise() - centre.transpose()).rowwise().norm();
   REQUIRE(d_free.minCoeff() < 0.02);  // the free path ran through it
-  for (Eigen::Index i = 0; i < d.size(); ++i)
-    if (d_free(i) >= 0.05) CHECK(kept.values.row(i) == free.values.row(i));  // outside: untouched
+  // Only x-y moves, and the ends stay: the way round runs from the path's own samples.
+  CHECK(kept.values.col(0) == free.values.col(0));
+  CHECK(kept.values.rightCols(2) == free.values.rightCols(2));
+  CHECK(kept.values.topRows(1) == free.values.topRows(1));
+  CHECK(kept.values.bottomRows(1) == free.values.bottomRows(1));
   // Not in the scene (not given): the path is the free one.
   CHECK(tm.reproduce(tm.given(frames)).values == free.values);
   LocatedFrames wrong = found;

@@ -49,17 +49,22 @@ struct KeepOut {
 double closest_approach(const Eigen::Ref<const Eigen::MatrixXd>& xyz, const Eigen::Vector2d& centre,
                         double top = INFINITY);
 
-/// Pushes every stretch of @p xyz (T, 3: x, y, z; x, y edited in place) that runs inside the
-/// circle (@p centre, @p radius) below top + radius out onto the circle. A stretch is moved across
-/// the arc between where it enters and leaves, on the side @p side points to when that arc is not
-/// much the longer (zero: the shorter arc), each sample in order along the stretch; its ends lie
-/// on the circle, so the path stays continuous. A stretch that holds the path's first or last
-/// sample, or that enters or leaves from above, is left alone: there the frames put the path
-/// (a target beside the object), not the keep-out.
+/// Takes every stretch of @p xyz (T, 3: x, y, z; x, y edited in place) that runs inside the
+/// circle (@p centre, @p radius) below top + radius round the circle the way a teacher goes round
+/// an obstacle: from where the path sets off towards it (the longest stretch about it whose
+/// chord the circle blocks and that runs along that chord, as straighten_detour() finds a
+/// detour) along the tangent to the circle, round the arc, and along the tangent to where it goes
+/// on. The samples go onto that way in order, each as far along it as it was along the stretch
+/// (by x-y path length), so a lift or a pause stays together; z is kept. Round the side @p side
+/// points to when that way is at most 1.5 times the other (zero: the shorter). A stretch that
+/// holds the path's first or last sample, or that enters or leaves from above, is left alone:
+/// there the frames put the path (a target beside the object), not the keep-out.
+/// @param whole_way false: only the samples from the one before the stretch to the one after go
+///        round (the arc between them), for a path that must not leave a neighbouring circle
 /// @returns the number of samples moved
 /// @throws InvalidInput for a negative or non-finite radius
 int keep_out(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& centre, double radius, double top = INFINITY,
-             const Eigen::Vector2d& side = Eigen::Vector2d::Zero());
+             const Eigen::Vector2d& side = Eigen::Vector2d::Zero(), bool whole_way = true);
 
 /// Replaces the detour a demonstration made round a keep-out by the straight line it went round
 /// instead of, so the model fitted to it learns the path without the obstacle and the keep-out
@@ -68,12 +73,14 @@ int keep_out(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& centre, dou
 /// workcell's obstacle task: 1.19 times the obstacle-free teacher's path length where none is in
 /// the way, against 1.06 for a model taught without obstacles).
 ///
-/// The detour is the stretch about the path's closest approach to @p centre (among its samples
-/// below @p top) that stays within twice @p radius of it. Its samples are moved onto the straight
-/// x-y segment between its two end samples, each as far along it as it was along the stretch (by
-/// x-y path length), so a part of the stretch that does not move in x-y (a lift, a descent, a
-/// pause) stays where it was; z and the ends are kept. The path is left as it is where that
-/// segment stays outside @p radius: the keep-out would not bend it back, so the detour is not the
+/// The detour is found about the path's closest approach to @p centre (among its samples below
+/// @p top): the stretch about it within twice @p radius, grown to the longest stretch whose chord
+/// the circle blocks and whose samples run along that chord (each within the radius of its ends,
+/// as seen along it: a leg back the way it came is no part of it). Its samples are moved onto the
+/// chord, each as far along it as it was along the stretch (by x-y path length), so a part of the
+/// stretch that does not move in x-y (a lift, a descent, a pause) stays where it was; z and the
+/// ends are kept. The path is left as it is where the chord of the stretch within twice the
+/// radius stays outside @p radius: the keep-out would not bend it back, so the detour is not the
 /// keep-out's (a path that went round something else, or only passed by).
 /// @returns the number of samples moved
 /// @throws InvalidInput for an empty or non-finite path, or a negative or non-finite radius

@@ -344,15 +344,39 @@ void TaskModel::keep_out_obstacles(Eigen::MatrixXd& values, const Eigen::MatrixX
   if (poses.rows() != static_cast<Eigen::Index>(obstacles_.size()))
     throw InvalidInput("expected " + std::to_string(obstacles_.size()) + " obstacle poses (NaN rows for one not in the "
                        "scene) or none, got " + std::to_string(poses.rows()));
-  // Pushed out of one circle, a stretch may enter another's: a few rounds settle obstacles that
-  // stand apart; circles that overlap keep the last word.
+  std::vector<Eigen::Vector2d> centres(obstacles_.size());
+  std::vector<bool> here(obstacles_.size());
+  for (size_t k = 0; k < obstacles_.size(); ++k) {
+    const Eigen::Vector3d lead = poses.row(static_cast<Eigen::Index>(k)).transpose();
+    here[k] = lead.allFinite();
+    if (here[k]) centres[k] = obstacles_[k].keep_out.world_centre(lead);
+  }
+  auto enters_another = [&](const Eigen::MatrixXd& v, size_t k) {
+    for (size_t m = 0; m < obstacles_.size(); ++m) {
+      if (m == k || !here[m]) continue;
+      const KeepOut& o = obstacles_[m].keep_out;
+      for (Eigen::Index i = 0; i < v.rows(); ++i)
+        if (v(i, 3) < o.top + o.radius && (v.row(i).segment<2>(1).transpose() - centres[m]).norm() < o.radius) return true;
+    }
+    return false;
+  };
+  // Each obstacle's whole way round (keep_out) unless it runs into another's circle: then only
+  // the stretch inside goes onto the arc. Pushed out of one circle, a stretch may still enter
+  // another's: a few rounds settle obstacles that stand apart; circles that overlap keep the last
+  // word.
   for (int round = 0; round < 3; ++round) {
     int moved = 0;
     for (size_t k = 0; k < obstacles_.size(); ++k) {
-      const Eigen::Vector3d lead = poses.row(static_cast<Eigen::Index>(k)).transpose();
-      if (!lead.allFinite()) continue;
+      if (!here[k]) continue;
       const KeepOut& ko = obstacles_[k].keep_out;
-      moved += genlfd::keep_out(values.middleCols(1, 3), ko.world_centre(lead), ko.radius, ko.top, ko.side);
+      Eigen::MatrixXd whole = values;
+      const int n = round == 0 ? genlfd::keep_out(whole.middleCols(1, 3), centres[k], ko.radius, ko.top, ko.side) : 0;
+      if (n && !enters_another(whole, k)) {
+        values = std::move(whole);
+        moved += n;
+      } else {
+        moved += genlfd::keep_out(values.middleCols(1, 3), centres[k], ko.radius, ko.top, ko.side, false);
+      }
     }
     if (!moved) break;
   }
