@@ -310,7 +310,7 @@ void bind_model(py::module_& m) {
         if (f.initial_priors.size() == 0) return py::none();
         return covs_array(f.initial_covariances, s.n_frames(), s.n_components(), s.n_dims());
       })
-      .def("reproduce", [](const TPGMM& s, py::handle frames, py::handle t, py::handle order) {
+      .def("reproduce", [](const TPGMM& s, py::handle frames, py::handle t, py::handle order, py::handle blocks) {
         const auto f = frames_of(frames, "frames");
         const Eigen::RowVectorXd tt = t.is_none() ? s.time_grid() : times_of(t, "t");
         if (!order.is_none() && !py::isinstance<py::str>(order))
@@ -318,9 +318,20 @@ void bind_model(py::module_& m) {
                              std::string(py::repr(order)));
         const ReproductionOrder o = order.is_none() ? s.options().order
                                                     : reproduction_order_from_string(order.cast<std::string>());
-        const Reproduction r = s.reproduce(f, tt, o);
+        std::vector<int> b;
+        if (!blocks.is_none()) {
+          if (!py::isinstance<py::sequence>(blocks) || py::isinstance<py::str>(blocks))
+            throw InvalidInput("blocks: expected a sequence of block numbers, one per output, got " +
+                               std::string(py::repr(blocks)));
+          for (py::handle v : blocks) {
+            if (!py::isinstance<py::int_>(v) || py::isinstance<py::bool_>(v))
+              throw InvalidInput("blocks: expected integers, got " + std::string(py::repr(v)));
+            b.push_back(v.cast<int>());
+          }
+        }
+        const Reproduction r = s.reproduce(f, tt, o, b);
         return reproduction_tuple(r.means, r.covariances);
-      }, py::arg("frames"), py::arg("t") = py::none(), py::arg("order") = py::none())
+      }, py::arg("frames"), py::arg("t") = py::none(), py::arg("order") = py::none(), py::arg("blocks") = py::none())
       .def("responsibilities", [](const TPGMM& s, py::handle demos, py::handle smoothing) {
         const int sm = smoothing.is_none() ? -1 : (PyObject_IsTrue(smoothing.ptr()) == 1 ? 1 : 0);
         const Eigen::MatrixXd g = s.responsibilities(demos_of(demos, "demonstrations"), sm);

@@ -1,5 +1,6 @@
 // TP-GMR (GENLFD.md section 4) in both orders.
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <Eigen/LU>
 
 #include "genlfd/errors.hpp"
@@ -34,7 +35,7 @@ void invert_spd(const Mat& a, Mat& inv, LLT& llt, const Mat& I, int frame, Eigen
 template <int O>
 void fuse_frames(const std::vector<Eigen::MatrixXd>& mus, const std::vector<Eigen::MatrixXd>& covs,
                  const std::vector<Eigen::MatrixXd>& As, const std::vector<Eigen::VectorXd>& bs,
-                 int o, Reproduction& out) {
+                 const std::vector<int>& blocks, int o, Reproduction& out) {
   using Mat = Eigen::Matrix<double, O, O>;
   using Vec = Eigen::Matrix<double, O, 1>;
   const int P = static_cast<int>(mus.size());
@@ -56,6 +57,10 @@ void fuse_frames(const std::vector<Eigen::MatrixXd>& mus, const std::vector<Eige
       Eigen::Map<const Mat> S(covs[p].col(t).data(), o, o);
       Eigen::Map<const Vec> m(mus[p].col(t).data(), o);
       sw.noalias() = A[p] * S * A[p].transpose();
+      if (!blocks.empty())
+        for (int i = 0; i < o; ++i)
+          for (int j = 0; j < o; ++j)
+            if (blocks[i] != blocks[j]) sw(i, j) = 0.0;
       mw.noalias() = A[p] * m;
       mw += b[p];
       invert_spd<O>(sw, prec, llt, I, p, t);
@@ -73,6 +78,11 @@ void fuse_frames(const std::vector<Eigen::MatrixXd>& mus, const std::vector<Eige
 
 Reproduction TPGMM::reproduce(const std::vector<Frame>& frames, const Eigen::RowVectorXd& t,
                               ReproductionOrder order) const {
+  return reproduce(frames, t, order, {});
+}
+
+Reproduction TPGMM::reproduce(const std::vector<Frame>& frames, const Eigen::RowVectorXd& t, ReproductionOrder order,
+                              const std::vector<int>& blocks) const {
   require_fitted("reproduce");
   if (static_cast<int>(frames.size()) != n_frames_)
     throw InvalidInput("reproduce: got " + std::to_string(frames.size()) +
@@ -81,6 +91,14 @@ Reproduction TPGMM::reproduce(const std::vector<Frame>& frames, const Eigen::Row
   if (t.size() < 1) throw InvalidInput("reproduce: t must hold at least one time");
   if (!t.allFinite()) throw InvalidInput("reproduce: t contains NaN or inf");
   const int K = n_components(), D = n_dims(), O = D - 1;
+  if (!blocks.empty() && static_cast<int>(blocks.size()) != O)
+    throw InvalidInput("reproduce: blocks must name one block per output (" + std::to_string(O) + "), got " +
+                       std::to_string(blocks.size()));
+  // A component with its outputs' cross-covariances dropped but their covariances with time kept
+  // need not be positive definite; a GMR conditional so split always is.
+  if (!blocks.empty() && order == ReproductionOrder::ProductThenGmr &&
+      std::any_of(blocks.begin(), blocks.end(), [&](int b) { return b != blocks.front(); }))
+    throw InvalidInput("reproduce: outputs fused in blocks need the gmr-then-product order");
   Reproduction out;
   out.means.resize(O, t.size());
   out.covariances.resize(O * O, t.size());
@@ -92,15 +110,15 @@ Reproduction TPGMM::reproduce(const std::vector<Frame>& frames, const Eigen::Row
       conditioners_[p].predict(t, mus[p], covs[p]);
     }
     switch (O) {
-      case 1: fuse_frames<1>(mus, covs, As, bs, O, out); break;
-      case 2: fuse_frames<2>(mus, covs, As, bs, O, out); break;
-      case 3: fuse_frames<3>(mus, covs, As, bs, O, out); break;
-      case 4: fuse_frames<4>(mus, covs, As, bs, O, out); break;
-      case 5: fuse_frames<5>(mus, covs, As, bs, O, out); break;
-      case 6: fuse_frames<6>(mus, covs, As, bs, O, out); break;  // x y z g + yaw (cos, sin): D = 7
-      case 7: fuse_frames<7>(mus, covs, As, bs, O, out); break;
-      case 8: fuse_frames<8>(mus, covs, As, bs, O, out); break;
-      default: fuse_frames<Eigen::Dynamic>(mus, covs, As, bs, O, out); break;
+      case 1: fuse_frames<1>(mus, covs, As, bs, blocks, O, out); break;
+      case 2: fuse_frames<2>(mus, covs, As, bs, blocks, O, out); break;
+      case 3: fuse_frames<3>(mus, covs, As, bs, blocks, O, out); break;
+      case 4: fuse_frames<4>(mus, covs, As, bs, blocks, O, out); break;
+      case 5: fuse_frames<5>(mus, covs, As, bs, blocks, O, out); break;
+      case 6: fuse_frames<6>(mus, covs, As, bs, blocks, O, out); break;  // x y z g + yaw (cos, sin): D = 7
+      case 7: fuse_frames<7>(mus, covs, As, bs, blocks, O, out); break;
+      case 8: fuse_frames<8>(mus, covs, As, bs, blocks, O, out); break;
+      default: fuse_frames<Eigen::Dynamic>(mus, covs, As, bs, blocks, O, out); break;
     }
     return out;
   }

@@ -74,7 +74,7 @@ def load(path) -> dict:
         image = _load_image(_get(doc, "image", dict, where), path, specs)
     info = doc.get("training", {})
     return dict(model=model, frames=specs, source=source, image=image, info=info if isinstance(info, dict) else {},
-                name=str(doc.get("name", "")), yaw_order=yaw_order)
+                name=str(doc.get("name", "")), yaw_order=yaw_order, yaw_fusion="with-position")  # as reproduced then
 
 
 def _npz_path(path: Path) -> Path:

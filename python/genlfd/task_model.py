@@ -28,6 +28,7 @@ FORMAT = _genlfd.vision.TASK_MODEL_FORMAT
 VERSION = _genlfd.vision.TASK_MODEL_VERSION
 SOURCES = ("known", "image")
 KINDS = ("tpgmm", "ring")
+YAW_FUSIONS = ("apart", "with-position")
 
 
 class TaskModel:
@@ -53,17 +54,22 @@ class TaskModel:
         it by more than its reach margin is refused (``genlfd::Workspace``). ``train`` sets it.
     obstacles : sequence of Obstacle, optional
         Objects every reproduction keeps out of; ``train`` finds them.
+    yaw_fusion : {"apart", "with-position"}, default "apart"
+        How the yaw is fused over the frames (``genlfd::YawFusion``): apart from the position, or
+        in one product with it, as files written before the choice existed reproduce.
     """
 
     def __init__(self, model, frames: Sequence[FrameSpec], source: str, image: Optional[ImageFrames] = None,
                  info: Optional[dict] = None, name: str = "", yaw_order: int = 0, workspace=None,
-                 obstacles: Sequence[Obstacle] = ()):
+                 obstacles: Sequence[Obstacle] = (), yaw_fusion: str = "apart"):
         if source not in SOURCES:
             raise InvalidInput(f"source must be one of {SOURCES}, got {source!r}")
         if source == "image" and image is None:
             raise InvalidInput("an image task model needs its ImageFrames")
         if isinstance(yaw_order, bool) or not isinstance(yaw_order, (int, np.integer)) or yaw_order < 0:
             raise InvalidInput(f"yaw_order must be a non-negative integer, got {yaw_order!r}")
+        if yaw_fusion not in YAW_FUSIONS:
+            raise InvalidInput(f"yaw_fusion must be one of {YAW_FUSIONS}, got {yaw_fusion!r}")
         if int(model.n_frames_) != len(frames):
             raise InvalidInput(f"the model has {model.n_frames_} frames but {len(frames)} frame specifications")
         self.model = model
@@ -75,6 +81,7 @@ class TaskModel:
         self.yaw_order = int(yaw_order)
         self.workspace = None if workspace is None else tuple(np.asarray(v, float).reshape(3) for v in workspace)
         self.obstacles = list(obstacles)
+        self.yaw_fusion = yaw_fusion
         self._core = None
 
     @property
@@ -90,7 +97,7 @@ class TaskModel:
         workspace = _genlfd.vision.Workspace(*self.workspace) if self.workspace is not None else None
         return _genlfd.vision.TaskModel(self.model.core_, [f.to_core() for f in self.frames], self.yaw_order, image,
                                         self.name, _info_json(self.info), workspace,
-                                        [o.to_core() for o in self.obstacles])
+                                        [o.to_core() for o in self.obstacles], self.yaw_fusion)
 
     @property
     def kind(self) -> str:
@@ -164,7 +171,7 @@ class TaskModel:
         workspace = (core.workspace.lo, core.workspace.hi) if core.workspace is not None else None
         out = cls(model, [FrameSpec.from_core(f) for f in core.frames], "image" if image is not None else "known",
                   image, json.loads(core.info_json), core.name, core.yaw_order, workspace,
-                  [Obstacle.from_core(o) for o in core.obstacles])
+                  [Obstacle.from_core(o) for o in core.obstacles], core.yaw_fusion)
         out._core = core
         return out
 

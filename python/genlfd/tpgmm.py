@@ -193,7 +193,7 @@ class TPGMM(Params):
         return self._core
 
     # --- using the model -------------------------------------------------------------------
-    def reproduce(self, frames: Sequence[Frame], t=None, order: Optional[str] = None):
+    def reproduce(self, frames: Sequence[Frame], t=None, order: Optional[str] = None, blocks=None):
         """TP-GMR for new frame poses.
 
         Parameters
@@ -204,6 +204,11 @@ class TPGMM(Params):
             Query times, seconds; default the training time grid ``time_grid_``.
         order : {"gmr-then-product", "product-then-gmr"}, optional
             Default: the ``order`` hyper-parameter.
+        blocks : sequence of int, length D - 1, optional
+            Fuse the outputs over the frames in blocks: every frame's world covariance between
+            outputs of different blocks is dropped before the product (``genlfd::TPGMM::reproduce``;
+            a task model's yaw is fused apart from its position), in the gmr-then-product order
+            only. Default: one block.
 
         Returns
         -------
@@ -211,7 +216,7 @@ class TPGMM(Params):
             World outputs in ``layout_.output_names`` order (metres for spatial dims).
         covariances : ndarray, shape (T, D - 1, D - 1)
         """
-        return self._fitted("reproduce").reproduce(frames, t, order)
+        return self._fitted("reproduce").reproduce(frames, t, order, blocks)
 
     def responsibilities(self, demonstrations, smoothing: Optional[bool] = None) -> np.ndarray:
         """Per-point responsibilities, shape (N, K), N = sum of T_m in demonstration order.

@@ -127,3 +127,38 @@ TEST_CASE("TP-GMR with two identical frames halves the covariance (gmr-then-prod
   CHECK((two.means - one.means).norm() < 1e-12);
   CHECK((two.covariances - 0.5 * one.covariances).norm() < 1e-12);
 }
+
+TEST_CASE("TP-GMR in blocks fuses each block's outputs on their own, by hand", "[gmr][tpgmm]") {
+  // Two frames at (0, 0) and (1, 1), both unrotated; one component each with x, y correlated
+  // +0.8 in the first and -0.8 in the second, unit variances, independent of t. By hand: fused
+  // as one block, the precisions (1 / 0.36) [[1, -+0.8], [-+0.8, 1]] sum to (1 / 0.36) 2 I, so
+  // the covariance is 0.18 I and the mean 0.18 / 0.36 (1.8, 1.8) = (0.9, 0.9); x and y in
+  // blocks of their own, each is the product of two unit-variance Gaussians at 0 and 1: mean 0.5,
+  // variance 0.5, and no covariance between them.
+  Eigen::MatrixXd means = Eigen::MatrixXd::Zero(3, 2), covs(3, 6);
+  covs << 1, 0, 0, 1, 0, 0,  //
+      0, 1, 0.8, 0, 1, -0.8,  //
+      0, 0.8, 1, 0, -0.8, 1;
+  TPGMM m = TPGMM::from_parameters(DataLayout::planar(), TPGMMOptions{1}, 2, Eigen::VectorXd::Ones(1), means, covs,
+                                   Eigen::RowVectorXd::LinSpaced(5, 0.0, 2.0));
+  const std::vector<Frame> frames{Frame::planar(0.0, 0.0, 0.0), Frame::planar(1.0, 1.0, 0.0)};
+  const Eigen::RowVectorXd t = Eigen::RowVectorXd::Constant(1, 0.5);
+  {
+    const ReproductionOrder order = ReproductionOrder::GmrThenProduct;
+    const Reproduction one = m.reproduce(frames, t, order);
+    CHECK(one.means.col(0).isApprox(Eigen::Vector2d(0.9, 0.9), 1e-12));
+    CHECK(Eigen::Map<const Eigen::Matrix2d>(one.covariances.col(0).data()).isApprox(0.18 * Eigen::Matrix2d::Identity(),
+                                                                                       1e-12));
+    const Reproduction apart = m.reproduce(frames, t, order, {0, 1});
+    CHECK(apart.means.col(0).isApprox(Eigen::Vector2d(0.5, 0.5), 1e-12));
+    CHECK(Eigen::Map<const Eigen::Matrix2d>(apart.covariances.col(0).data()).isApprox(0.5 * Eigen::Matrix2d::Identity(),
+                                                                                         1e-12));
+    CHECK(m.reproduce(frames, t, order, {7, 7}).means == one.means);  // one block, however named
+  }
+  CHECK_THROWS_WITH(m.reproduce(frames, t, ReproductionOrder::GmrThenProduct, {0, 1, 2}),
+                    Catch::Matchers::Contains("one block per output (2), got 3"));
+  CHECK_THROWS_WITH(m.reproduce(frames, t, ReproductionOrder::ProductThenGmr, {0, 1}),
+                    Catch::Matchers::Contains("gmr-then-product"));
+  CHECK(m.reproduce(frames, t, ReproductionOrder::ProductThenGmr, {4, 4}).means ==
+        m.reproduce(frames, t, ReproductionOrder::ProductThenGmr).means);
+}

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <thread>
 #include <unistd.h>
 
@@ -193,6 +194,84 @@ TEST_CASE("a task model keeps its paths out of its obstacles where they are foun
   CHECK_THROWS_WITH(TaskModel(std::get<TPGMM>(plain.model()), plain.frames(), 0, std::nullopt, "x", "{}",
                               std::nullopt, {clash}),
                     Contains("appears twice"));
+}
+
+namespace {
+
+// The two-frame task with a gripper yaw that turns from the start frame's angle to the goal's, as
+// (cos 4 yaw, sin 4 yaw): layout(4), frames from lead poses (task_parameters).
+TaskModel yaw_model(YawFusion yaw_fusion) {
+  const FrameSpec a{"start", FrameSpec::Kind::Known, true, -1, Eigen::Vector2d::Zero()};
+  const FrameSpec b{"goal", FrameSpec::Kind::Known, true, -1, Eigen::Vector2d::Zero()};
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Demonstration> demos;
+  for (int m = 0; m < 6; ++m) {
+    Eigen::MatrixX3d leads(2, 3);
+    leads << 0.1 * u(rng), 0.1 * u(rng), 0.3 * u(rng), 1.0 + 0.1 * u(rng), 0.1 * u(rng), 0.3 * u(rng);
+    const int T = 60;
+    Eigen::MatrixXd p(7, T);
+    for (int i = 0; i < T; ++i) {
+      const double s = i / (T - 1.0), yaw = (1 - s) * leads(0, 2) + s * leads(1, 2);
+      p.col(i) << s * 2.0, (1 - s) * leads(0, 0) + s * leads(1, 0) + 0.1 * std::sin(3.0 * s),
+          (1 - s) * leads(0, 1) + s * leads(1, 1) + 0.05 * s * (1 - s), 0.1 + 0.2 * s * (1 - s), s < 0.5 ? 1.0 : 0.0,
+          std::cos(4 * yaw), std::sin(4 * yaw);
+    }
+    demos.emplace_back(p, genlfd::task_parameters({a, b}, 4, leads));
+  }
+  TPGMMOptions o;
+  o.n_components = 3;
+  o.reg = 1e-6;
+  TPGMM m(o);
+  m.fit(demos, TaskModel::layout(4));
+  return TaskModel(m, {a, b}, 4, std::nullopt, "yaw", "{}", std::nullopt, {}, yaw_fusion);
+}
+
+}  // namespace
+
+TEST_CASE("a yaw fused apart does not move the position; files keep the fusion, older ones fuse it with it") {
+  const TaskModel apart = yaw_model(YawFusion::Apart), joint = yaw_model(YawFusion::WithPosition);
+  // A scene turned beyond the demonstrations (0.3 rad at most), where the frames disagree on the yaw.
+  const std::map<std::string, Eigen::Vector3d> scene{{"start", {0.05, -0.02, 0.9}}, {"goal", {0.95, 0.08, -0.8}}};
+  const TaskPath a = apart.reproduce(apart.given(scene)), j = joint.reproduce(joint.given(scene));
+  CHECK((a.values.middleCols(1, 4) - j.values.middleCols(1, 4)).cwiseAbs().maxCoeff() > 1e-4);
+  // Apart, how the frames settle the yaw leaves the position alone: turning the start frame's
+  // yaw Gaussians (rows 5-6 of its means) by 1 rad changes the yaw and nothing else. Fused with
+  // the position, it moves the position too.
+  auto turned = [](const TaskModel& tm) {
+    const TPGMM& m = tm.tpgmm();
+    Eigen::MatrixXd means = m.means();
+    for (int k = 0; k < m.n_components(); ++k)
+      means.block<2, 1>(5, k) = Eigen::Rotation2Dd(1.0) * Eigen::Vector2d(means.block<2, 1>(5, k));
+    const TPGMM moved = TPGMM::from_parameters(m.layout(), m.options(), m.n_frames(), m.priors(), means,
+                                               m.covariances(), m.time_grid());
+    return TaskModel(moved, tm.frames(), 4, std::nullopt, "yaw", "{}", std::nullopt, {}, tm.yaw_fusion());
+  };
+  const TaskModel apart2 = turned(apart), joint2 = turned(joint);
+  const TaskPath a2 = apart2.reproduce(apart2.given(scene)), j2 = joint2.reproduce(joint2.given(scene));
+  CHECK((a2.values.middleCols(1, 4) - a.values.middleCols(1, 4)).cwiseAbs().maxCoeff() < 1e-12);
+  CHECK((a2.values.col(5) - a.values.col(5)).cwiseAbs().maxCoeff() > 1e-3);
+  CHECK((j2.values.middleCols(1, 4) - j.values.middleCols(1, 4)).cwiseAbs().maxCoeff() > 1e-6);
+  // Apart is the core's TP-GMR with the outputs in two blocks; a model without a yaw is one product.
+  const Reproduction r = TPGMM(apart.tpgmm()).reproduce(apart.task_parameters(apart.given(scene).poses),
+                                                        apart.tpgmm().time_grid(), ReproductionOrder::GmrThenProduct,
+                                                        {0, 0, 0, 0, 1, 1});
+  CHECK((a.values.middleCols(1, 3).transpose() - r.means.topRows(3)).cwiseAbs().maxCoeff() < 1e-12);
+  // The file keeps it; a file without it (written before) fuses the yaw with the position; a
+  // value it does not know is refused by name.
+  const TaskModel back = TaskModel::from_bytes(apart.to_bytes());
+  CHECK(back.yaw_fusion() == YawFusion::Apart);
+  CHECK(back.reproduce(back.given(scene)).values == a.values);
+  auto [header, arrays] = split(apart.to_bytes());
+  CHECK(header["yaw_fusion"] == "apart");
+  header.erase("yaw_fusion");
+  const TaskModel old = TaskModel::from_bytes(join(header, arrays));
+  CHECK(old.yaw_fusion() == YawFusion::WithPosition);
+  CHECK(old.reproduce(old.given(scene)).values == j.values);
+  header["yaw_fusion"] = "average";
+  CHECK_THROWS_WITH(TaskModel::from_bytes(join(header, arrays)), Contains("yaw_fusion"));
+  CHECK_THROWS_AS(yaw_fusion_from_string("joint"), InvalidInput);
+  CHECK(to_string(YawFusion::WithPosition) == "with-position");
 }
 
 TEST_CASE("task model file: round trip byte for byte; truncation, edits and newer versions refused by name") {

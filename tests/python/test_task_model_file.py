@@ -63,6 +63,27 @@ def test_one_file_round_trips_exactly(saved, scenes, tmp_path):
     np.testing.assert_array_equal(a, b)
     np.testing.assert_array_equal(fa.poses, fb.poses)
     assert loaded.frames == tm.frames and loaded.info == tm.info and loaded.yaw_order == tm.yaw_order
+    assert tm.yaw_fusion == loaded.yaw_fusion == "apart"  # what train writes
+
+
+def test_a_file_without_yaw_fusion_loads_fused_with_the_position_as_files_written_before_it(saved, scenes, tmp_path):
+    tm, path = saved
+    header, arrays = _split(path.read_bytes())
+    assert header["yaw_fusion"] == "apart"
+    del header["yaw_fusion"]
+    (tmp_path / "old.model").write_bytes(_join(header, arrays))
+    old = TaskModel.load(tmp_path / "old.model")
+    assert old.yaw_fusion == "with-position"
+    joint = TaskModel(tm.model, tm.frames, tm.source, tm.image, tm.info, tm.name, tm.yaw_order, tm.workspace,
+                      tm.obstacles, yaw_fusion="with-position")
+    np.testing.assert_array_equal(reproduce(old, image=scenes.images[-1])[0],
+                                  reproduce(joint, image=scenes.images[-1])[0])
+    header["yaw_fusion"] = "sum"
+    (tmp_path / "bad.model").write_bytes(_join(header, arrays))
+    with pytest.raises(ModelFormatError, match="yaw_fusion"):
+        TaskModel.load(tmp_path / "bad.model")
+    with pytest.raises(InvalidInput, match="yaw_fusion must be one of"):
+        TaskModel(tm.model, tm.frames, tm.source, tm.image, yaw_fusion="together")
 
 
 def test_header_and_arrays_follow_the_documented_layout(saved):
@@ -157,6 +178,7 @@ def test_version_2_files_load_with_a_warning_and_reproduce_as_before():
 
     with pytest.warns(UserWarning, match="genlfd upgrade"):
         tm = TaskModel.load(V2 / "image.json")
+    assert tm.yaw_fusion == "with-position"  # as version 2 reproduced
     path, _ = reproduce(tm, image=cv2.imread(str(V2 / "scene.png"), cv2.IMREAD_COLOR))
     np.testing.assert_allclose(path, np.load(V2 / "image_expected_path.npy"), rtol=0, atol=1e-9)
     with pytest.warns(UserWarning):

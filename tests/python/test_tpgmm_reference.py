@@ -90,6 +90,32 @@ def test_tp_gmr_matches_the_reference_in_both_orders(which, order, request):
     assert_close(cov, expected_cov, 1.0)
 
 
+def test_tp_gmr_in_blocks_matches_the_reference_and_differs_from_one_block(rotated_task):
+    task, order = rotated_task, "gmr-then-product"
+    model = genlfd.TPGMM(4).fit(task.demonstrations, layout=task.layout)
+    frames, _ = task.sample_scene(np.random.default_rng(7))
+    A, b = frame_arrays(frames)
+    n_out = task.paths.shape[2] - 1
+    blocks = [0] + [1] * (n_out - 1)  # x apart from y (and the rest)
+    mean, cov = model.reproduce(frames, t=task.t, order=order, blocks=blocks)
+    expected_mean, expected_cov = ref.tp_gmr(
+        np.asarray(model.priors_), np.asarray(model.means_), np.asarray(model.covariances_), A, b, task.t,
+        spatial=task.spatial_indices, order=order, blocks=blocks,
+    )
+    assert_close(mean, expected_mean, 1.0)
+    assert_close(cov, expected_cov, 1.0)
+    whole, _ = model.reproduce(frames, t=task.t, order=order)
+    assert np.abs(whole - mean).max() > 1e-6
+    same, _ = model.reproduce(frames, t=task.t, order=order, blocks=[3] * n_out)  # one block, any number
+    np.testing.assert_array_equal(same, whole)
+    with pytest.raises(genlfd.InvalidInput, match="one block per output"):
+        model.reproduce(frames, t=task.t, blocks=[0] * (n_out + 1))
+    with pytest.raises(genlfd.InvalidInput, match="blocks"):
+        model.reproduce(frames, t=task.t, blocks="xy")
+    with pytest.raises(genlfd.InvalidInput, match="gmr-then-product"):  # a split component need not be SPD
+        model.reproduce(frames, t=task.t, order="product-then-gmr", blocks=blocks)
+
+
 def test_the_two_orders_differ_and_the_default_is_gmr_then_product(rotated_task):
     model = genlfd.TPGMM(4).fit(rotated_task.demonstrations, layout=rotated_task.layout)
     frames, _ = rotated_task.sample_scene(np.random.default_rng(6))

@@ -127,6 +127,24 @@ struct Workspace {
   Eigen::Vector3d reach_margin() const { return ((hi - lo).array().max(0.25)).matrix(); }
 };
 
+/// How a model that learnt the gripper's yaw fuses it over its frames. Apart (what training
+/// writes): the yaw's (cos, sin) and the position (x, y, z, g) are fused over the frames each on
+/// its own (TPGMM::reproduce with blocks), so a yaw the frames disagree on in a new scene does
+/// not pull the position through the components' correlations. The yaw is the output the frames
+/// disagree on most: each turns it by n times its own angle (n = 4 for a cube), so objects
+/// turned unlike any taught make their frames' yaws part widely. Fused with the position
+/// (WithPosition, GENLFD.md section 4's one product), such a cube put the grasp 9 cm off it in
+/// the workcell's obstacle task, and the path ran 1.46 times the obstacle-free model's length
+/// with nothing in the way (seed 1, scene 61). Every choice of training is judged without the
+/// yaw, so Apart also reproduces the positions as they were judged. The position's own outputs
+/// stay in one product: apart, they lose what each frame's correlations tell (the held-out
+/// error of pick-and-place's two frames rose 23 -> 41 mm). WithPosition is how files written
+/// before this existed reproduce, and how a model reproduced in the product-then-GMR order fuses
+/// (TPGMM::reproduce). No effect on a model without a yaw.
+enum class YawFusion { Apart, WithPosition };
+std::string to_string(YawFusion f);                      ///< "apart" | "with-position"
+YawFusion yaw_fusion_from_string(const std::string& s);  ///< @throws InvalidInput
+
 class TaskModel {
 public:
   /// @param model fitted on columns t, x, y, z, g (+ yaw_cos, yaw_sin when yaw_order > 0), one
@@ -137,9 +155,10 @@ public:
   /// @param workspace where the demonstrated paths ran; reproduce() refuses paths far beyond it
   ///        (none: no such check, as in files written before it existed)
   /// @param obstacles objects every reproduction keeps out of (none in files written before them)
+  /// @param yaw_fusion how the yaw is fused over the frames (no effect without a yaw)
   TaskModel(TaskGMM model, std::vector<FrameSpec> frames, int yaw_order, std::optional<ImageFrameSet> image,
             std::string name = "", std::string info_json = "{}", std::optional<Workspace> workspace = std::nullopt,
-            std::vector<Obstacle> obstacles = {});
+            std::vector<Obstacle> obstacles = {}, YawFusion yaw_fusion = YawFusion::Apart);
 
   /// @throws ModelFormatError naming the file and what is wrong (missing, truncated, edited,
   ///         newer version, inconsistent parts); InvalidInput for a folder or a FIFO
@@ -178,6 +197,7 @@ public:
   const std::vector<FrameSpec>& frames() const { return frames_; }
   std::vector<std::string> frame_names() const;
   int yaw_order() const { return yaw_order_; }
+  YawFusion yaw_fusion() const { return yaw_fusion_; }
   bool image_frames() const { return image_.has_value(); }
   const std::optional<ImageFrameSet>& image() const { return image_; }
   const Camera& camera() const;  ///< @throws InvalidInput for a known-frame model
@@ -197,6 +217,7 @@ private:
   TaskGMM model_;
   std::vector<FrameSpec> frames_;
   int yaw_order_ = 0;
+  YawFusion yaw_fusion_ = YawFusion::Apart;
   std::optional<ImageFrameSet> image_;
   std::string name_;
   std::string info_json_;

@@ -124,6 +124,15 @@ public:
   Reproduction reproduce(const std::vector<Frame>& frames, const Eigen::RowVectorXd& t) const {
     return reproduce(frames, t, options_.order);
   }
+  /// TP-GMR with the outputs fused in blocks: output i (output_names() order) belongs to block
+  /// @p blocks[i], and every frame's world covariance between outputs of different blocks is
+  /// dropped before the product, so how the frames settle one block does not move another (the
+  /// task model's gripper yaw: genlfd/task_model.hpp). Empty: one block, as above.
+  /// @throws InvalidInput when @p blocks is neither empty nor one entry per output, or splits the
+  ///         outputs in the product-then-GMR order (a component so split need not be positive
+  ///         definite)
+  Reproduction reproduce(const std::vector<Frame>& frames, const Eigen::RowVectorXd& t, ReproductionOrder order,
+                         const std::vector<int>& blocks) const;
 
 private:
   void require_fitted(const char* what) const;

@@ -95,12 +95,22 @@ void refuse_beyond_reach(const Eigen::MatrixXd& values, const Workspace& w) {
 
 }  // namespace
 
+std::string to_string(YawFusion f) { return f == YawFusion::Apart ? "apart" : "with-position"; }
+
+
+YawFusion yaw_fusion_from_string(const std::string& s) {
+  if (s == "apart") return YawFusion::Apart;
+  if (s == "with-position") return YawFusion::WithPosition;
+  throw InvalidInput("yaw yaw_fusion must be \"apart\" or \"with-position\", got \"" + s + "\"");
+}
+
 TaskModel::TaskModel(TaskGMM model, std::vector<FrameSpec> frames, int yaw_order, std::optional<ImageFrameSet> image,
                      std::string name, std::string info_json, std::optional<Workspace> workspace,
-                     std::vector<Obstacle> obstacles)
+                     std::vector<Obstacle> obstacles, YawFusion yaw_fusion)
     : model_(std::move(model)),
       frames_(std::move(frames)),
       yaw_order_(yaw_order),
+      yaw_fusion_(yaw_fusion),
       image_(std::move(image)),
       name_(std::move(name)),
       info_json_(std::move(info_json)),
@@ -397,7 +407,15 @@ TaskPath TaskModel::reproduce(const LocatedFrames& frames, const Eigen::RowVecto
   const std::vector<Frame> params = task_parameters(frames.poses);
   // A copy per call: the models keep regression scratch (tpgmm.hpp), and a copy lets several
   // threads reproduce at once.
-  Reproduction r = std::visit([&](const auto& m) { return std::decay_t<decltype(m)>(m).reproduce(params, t); }, model_);
+  Reproduction r = std::visit(
+      [&](const auto& m) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(m)>, TPGMM>)
+          if (yaw_order_ && yaw_fusion_ == YawFusion::Apart && m.options().order == ReproductionOrder::GmrThenProduct)
+            // x, y, z, g | yaw cos, sin
+            return TPGMM(m).reproduce(params, t, m.options().order, {0, 0, 0, 0, 1, 1});
+        return std::decay_t<decltype(m)>(m).reproduce(params, t);
+      },
+      model_);
   TaskPath out;
   out.columns = {"t", "x", "y", "z", "g"};
   if (yaw_order_) out.columns.push_back("yaw");

@@ -363,6 +363,7 @@ std::string TaskModel::to_bytes() const {
   doc["name"] = name_;
   doc["columns"] = columns();
   doc["yaw_order"] = yaw_order_;
+  doc["yaw_fusion"] = to_string(yaw_fusion_);
   json frames = json::array();
   for (const auto& f : frames_) {
     json jf = {{"name", f.name}, {"kind", to_string(f.kind)}, {"oriented", f.oriented},
@@ -498,10 +499,17 @@ TaskModel TaskModel::from_bytes(const std::string& bytes, const std::string& sou
       obstacles.push_back(std::move(o));
     }
   }
+  // Optional: files written before it fused the yaw with the position, and reproduce as they did.
+  YawFusion yaw_fusion = YawFusion::WithPosition;
+  if (doc.contains("yaw_fusion")) {
+    const std::string f = r.string(doc["yaw_fusion"], "yaw_fusion");
+    if (f != "apart" && f != "with-position") r.fail("yaw_fusion", "expected \"apart\" or \"with-position\", got \"" + f + "\"");
+    yaw_fusion = yaw_fusion_from_string(f);
+  }
   try {
     return TaskModel(std::move(model), std::move(specs), yaw_order, std::move(image),
                      r.string(r.key(doc, "top level", "name"), "name"), training.dump(), std::move(workspace),
-                     std::move(obstacles));
+                     std::move(obstacles), yaw_fusion);
   } catch (const InvalidInput& e) {
     throw ModelFormatError(source + ": " + e.what());
   }

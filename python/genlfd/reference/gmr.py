@@ -61,6 +61,7 @@ def tp_gmr(
     spatial: tuple[int, ...],
     time_index: int = 0,
     order: str = "gmr-then-product",
+    blocks=None,
 ):
     """Reproduce a path for new frames.
 
@@ -78,6 +79,9 @@ def tp_gmr(
     t : (T,) array, time steps (seconds)
     spatial : indices of the d spatial dims in D
     time_index : index of t in D
+    blocks : (D-1,) block number of every output, optional (gmr-then-product only): every frame's
+        world covariance between outputs of different blocks is set to zero before the product
+        (default one block)
 
     Returns
     -------
@@ -99,7 +103,13 @@ def tp_gmr(
         else:
             world_means.append(means[p] @ A_full.T + b_full)
             world_covs.append(A_full @ covs[p] @ A_full.T)
-    mean, cov = gaussian_product(np.stack(world_means), np.stack(world_covs))
+    world_covs = np.stack(world_covs)
+    if blocks is not None:
+        if order != "gmr-then-product":
+            raise ValueError("outputs fused in blocks need the gmr-then-product order")
+        blocks = np.asarray(blocks)
+        world_covs[..., blocks[:, None] != blocks[None, :]] = 0.0
+    mean, cov = gaussian_product(np.stack(world_means), world_covs)
     if order == "gmr-then-product":
         return mean, cov
     return gmr(priors, mean, cov, t, time_index)
