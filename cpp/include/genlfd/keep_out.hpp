@@ -13,8 +13,10 @@
 /// where no demonstration did, and keeping them out costs nothing measurable. A distractor the
 /// paths merely never met gives a circle no held-out reproduction enters, and is dropped.
 ///
-/// Reproduction pushes the stretches of a path that enter a circle out onto it (keep_out()), on
-/// the side of the centre the stretch already runs on, so a path beside the object is not touched.
+/// Reproduction takes each stretch of a path that enters a circle round it the way a teacher goes
+/// (keep_out(): along the tangent, round the arc, along the tangent on), on the side the
+/// demonstrations went round, so a path beside the object is not touched; training straightens
+/// the demonstrations' detours (straighten_detour()), so the keep-out alone bends the path.
 /// A keep-out is an upright cylinder from the table to the object's top: paths pass over a low
 /// object (a card, a flat distractor) without going round it. Where the object's height is not
 /// known (photos without depth) it is taken as unbounded.

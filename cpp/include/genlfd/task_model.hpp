@@ -178,7 +178,7 @@ public:
   LocatedFrames given(const std::map<std::string, Eigen::Vector3d>& poses) const;
 
   /// The TP-GMR path on the training time grid, or at times @p t (inside the trained range), kept
-  /// out of every obstacle found (keep_out(): stretches inside a circle pushed out onto it).
+  /// out of every obstacle found (keep_out(): a stretch entering a circle taken round it).
   /// @throws InvalidInput for times outside the trained range, a wrong number of frames, or a
   ///         path beyond the workspace's reach margin (naming the sample and the box)
   TaskPath reproduce(const LocatedFrames& frames) const;
