@@ -31,9 +31,11 @@ FRAME_FIELDS = ("x", "y", "z", "angle")
 
 
 def _check_columns(columns: Sequence[str], where: Any, error: type) -> list[str]:
-    cols = list(columns)
-    if tuple(cols[:5]) != BASE_COLUMNS or len(set(cols)) != len(cols) or not all(
-            isinstance(c, str) and _COLUMN.match(c) for c in cols):
+    # Strings first: a task.json may hold anything there, and only strings can be compared and
+    # counted (an object among them made set() raise TypeError; found by atheris).
+    cols = list(columns) if isinstance(columns, (list, tuple)) else [columns]
+    if not all(isinstance(c, str) and _COLUMN.match(c) for c in cols) or tuple(cols[:5]) != BASE_COLUMNS or len(
+            set(cols)) != len(cols):
         raise error(f"{where}: path columns must start with {','.join(BASE_COLUMNS)} and continue with unique "
                     f"lower-case names, got {cols!r}")
     return cols
