@@ -34,6 +34,8 @@ void bind_keep_out(py::module_& m) {
       .def_readonly("mean_with", &KeepOutEvidence::mean_with)
       .def_readonly("standard_error", &KeepOutEvidence::standard_error)
       .def_readonly("extent", &KeepOutEvidence::extent)
+      .def_readonly("top", &KeepOutEvidence::top)
+      .def_readonly("pass_height", &KeepOutEvidence::pass_height)
       .def_property_readonly("in_the_way", [](const KeepOutEvidence& e) {
         return std::vector<bool>(e.in_the_way.begin(), e.in_the_way.end());
       })
@@ -56,6 +58,7 @@ void bind_keep_out(py::module_& m) {
       "A copy of xyz (T, 3) with its detour round centre straightened, and the number of samples moved.");
   s.def("judge_keep_out", &judge_keep_out, py::arg("demos"), py::arg("held_out"), py::arg("centres"),
         py::arg("top") = INFINITY, py::arg("extent") = 0.0);
+  s.def("clearance_like", &clearance_like, py::arg("candidate"), py::arg("obstacle"));
 }
 
 }  // namespace genlfd::bindings

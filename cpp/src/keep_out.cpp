@@ -199,6 +199,8 @@ KeepOutEvidence judge_keep_out(const std::vector<Eigen::MatrixXd>& demos, const 
                        std::to_string(held_out.size()) + " held-out reproductions and " +
                        std::to_string(centres.size()) + " centres");
   KeepOutEvidence e;
+  e.extent = extent;
+  e.top = top;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   std::vector<size_t> seen;  // the scenes the object is in (a NaN centre: not seen there)
   for (size_t m = 0; m < M; ++m) {
@@ -271,10 +273,6 @@ KeepOutEvidence judge_keep_out(const std::vector<Eigen::MatrixXd>& demos, const 
   // changed it equals the mean gain's size whatever the harm, so a 2 cm card in two sorting
   // scenes, whose keep-out tripled the held-out error (8.1 -> 25.7 mm), was kept.
   e.kept = mean_gain >= -e.standard_error && std::count(e.in_the_way.begin(), e.in_the_way.end(), 1) >= 2;
-  // A teacher who came nearer the centre than the object's own keypoints reach went over it, or
-  // through a group that is no solid object (the robot's base and the table seen as one: 46
-  // keypoints, 2 cm clearance, on the workcell's obstacle task).
-  e.extent = extent;
   // The clearance kept is the one the teacher showed where the object was in the way: the mean
   // of those demonstrations' closest approaches (the least of all is the judgement's, above).
   double sum = 0;
@@ -283,8 +281,38 @@ KeepOutEvidence judge_keep_out(const std::vector<Eigen::MatrixXd>& demos, const 
     if (e.in_the_way[m]) sum += e.demo_approach[m], ++count;
   if (count) e.clearance = sum / count;
   else e.clearance = e.radius;
+  // A teacher who came nearer the centre than the object's own keypoints reach went over it, or
+  // through a group that is no solid object (the robot's base and the table seen as one: 46
+  // keypoints, 2 cm clearance, on the workcell's obstacle task).
   if (e.clearance <= extent) e.kept = false;
+  // The height the teacher went round at: an object standing above it is one such a path meets
+  // (clearance_like()). !(z >= NaN) takes the first.
+  for (size_t m : seen) {
+    if (!e.in_the_way[m]) continue;
+    Eigen::Index nearest = -1;
+    double best = INFINITY;
+    for (Eigen::Index i = 0; i < demos[m].rows(); ++i) {
+      const double d = (demos[m].row(i).head<2>().transpose() - centres[m]).norm();
+      if (demos[m](i, 2) < top && d < best) best = d, nearest = i;
+    }
+    if (nearest >= 0 && !(demos[m](nearest, 2) >= e.pass_height)) e.pass_height = demos[m](nearest, 2);
+  }
   return e;
+}
+
+double clearance_like(const KeepOutEvidence& candidate, const KeepOutEvidence& obstacle) {
+  if (!obstacle.kept || candidate.kept || !std::isfinite(obstacle.pass_height)) return 0.0;
+  // Dropped on evidence (in the way of two held-out paths or more, or a keep-out that made them
+  // worse) is dropped; only a want of evidence leaves the question open.
+  if (std::count(candidate.in_the_way.begin(), candidate.in_the_way.end(), 1) >= 2 ||
+      candidate.mean_with > candidate.mean_without + candidate.standard_error)
+    return 0.0;
+  // judge_keep_out() leaves the radius at 0 when it could not judge (too few scenes, a path over it).
+  if (!(candidate.radius > 0.0) || !std::isfinite(candidate.radius)) return 0.0;
+  const double radius = obstacle.clearance - obstacle.extent + candidate.extent;
+  if (!(radius > candidate.extent) || candidate.radius < radius) return 0.0;
+  if (!(candidate.top > obstacle.pass_height)) return 0.0;
+  return radius;
 }
 
 }  // namespace genlfd

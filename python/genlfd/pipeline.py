@@ -327,7 +327,9 @@ def _find_obstacles(kind: str, paths, poses, specs, n_components: int, seed: int
     """The candidates the demonstrations kept out of (``genlfd::judge_keep_out``): each
     demonstration is reproduced by the model fitted without it, and a candidate whose circle two
     of those held-out paths enter, wider than the object's own keypoints, and whose keep-out does
-    not make them measurably worse becomes an :class:`Obstacle` (the rule: keep_out.hpp).
+    not make them measurably worse becomes an :class:`Obstacle` (the rule: keep_out.hpp). A
+    candidate that stood beside every path is kept out like such an obstacle where the teacher's
+    way round it would meet it (``genlfd::clearance_like``; ``like`` in its table row).
 
     ``candidates``: (FrameSpec, centre in the lead frame, lead poses (M, 3) with NaN rows where it is
     not seen, top, extent: how far its keypoints reach from the centre) each. Returns
@@ -346,20 +348,33 @@ def _find_obstacles(kind: str, paths, poses, specs, n_components: int, seed: int
         fitted = _fit(kind, _demonstrations([paths[i] for i in rest], poses[rest], specs), n_components, seed)
         held.append(regress(TaskModel(fitted, given, "known"), poses[m])[:, 1:4])
     demos = [np.ascontiguousarray(p[:, 1:4]) for p in paths]
-    found, table, detours = [], [], []
+    judged, table, detours = [], [], []
     for spec, centre, leads, top, extent in candidates:
         origin = K.KeepOut([float(v) for v in centre], 0.0)
         centres = [origin.world_centre(lead) if np.all(np.isfinite(lead)) else np.full(2, np.nan) for lead in leads]
         e = K.judge_keep_out(demos, held, centres, top, extent)
+        judged.append(e)
         table.append({"frame": spec.name, "kept": bool(e.kept), "clearance_m": float(e.clearance),
                       "extent_m": float(extent), "seen_in": int(np.isfinite(leads[:, 0]).sum()),
                       "top_m": float(top) if np.isfinite(top) else None, "in_the_way": list(e.in_the_way),
                       "held_out_d_total": float(e.mean_without), "with_keep_out": float(e.mean_with),
-                      "held_out_standard_error": float(e.standard_error)})
+                      "held_out_standard_error": float(e.standard_error), "like": None})
+        if e.kept:
+            detours += [(m, centres[m], float(e.clearance), float(top)) for m in range(len(paths))]
+    found = []
+    for (spec, centre, _, top, _), e, row in zip(candidates, judged, table):
         if e.kept:
             found.append(Obstacle(spec, tuple(float(v) for v in centre), float(e.clearance), float(top),
                                   tuple(float(v) for v in e.side)))
-            detours += [(m, centres[m], float(e.clearance), float(top)) for m in range(len(paths))]
+            continue
+        # Beside every path, so judged on no evidence: kept out like the obstacle that asks the
+        # most room of it, if any does (genlfd::clearance_like).
+        like = max(((K.clearance_like(e, o), i) for i, o in enumerate(judged)), default=(0.0, -1))
+        if like[0] > 0:
+            o = judged[like[1]]
+            row.update(kept=True, clearance_m=float(like[0]), like=table[like[1]]["frame"])
+            found.append(Obstacle(spec, tuple(float(v) for v in centre), float(like[0]), float(top),
+                                  tuple(float(v) for v in o.side)))
     return found, table, detours
 
 

@@ -178,6 +178,60 @@ TEST_CASE("judge_keep_out keeps an object the demonstrations went round, drops o
   CHECK_THROWS_AS(judge_keep_out({demos[0], demos[1]}, {held[0], held[1]}, {obstacle[0], obstacle[1]}), InvalidInput);
 }
 
+TEST_CASE("clearance_like keeps an object beside every path out like the obstacle that was in the way") {
+  // The five scenes above: the obstacle (keypoints reaching 0.03 from its centre) is kept with
+  // clearance 0.15, gone round at the paths' height 0.1. A second object (reach 0.05) stands
+  // beside every path at y = +0.5: no held-out path meets it, so its own judgement has no
+  // evidence; kept out like the obstacle, 0.15 beyond its own reach: 0.15 - 0.03 + 0.05 = 0.17.
+  const auto [demos, held, obstacle] = five_scenes();
+  const KeepOutEvidence o = judge_keep_out(demos, held, obstacle, INFINITY, 0.03);
+  REQUIRE(o.kept);
+  CHECK(o.pass_height == Approx(0.1));
+  std::vector<Eigen::Vector2d> beside, near, flat;
+  for (int m = 0; m < 5; ++m) beside.emplace_back(kXs[m], 0.5), near.emplace_back(kXs[m], 0.19);
+  const KeepOutEvidence b = judge_keep_out(demos, held, beside, INFINITY, 0.05);
+  CHECK_FALSE(b.kept);
+  CHECK(b.radius == Approx(0.5));
+  CHECK(clearance_like(b, o) == Approx(0.17));
+  // Lower than the height the teacher went round at (top 0.08 < 0.1): paths pass over it.
+  CHECK(clearance_like(judge_keep_out(demos, held, beside, 0.08, 0.05), o) == 0.0);
+  // At y = 0.19 the straight demonstrations pass it at 0.19: outside the 0.17 circle, so kept;
+  // with a reach of 0.08 the circle (0.20) would move them, and the teacher showed that passing
+  // at 0.19 is safe, so it is not.
+  CHECK(clearance_like(judge_keep_out(demos, held, near, INFINITY, 0.05), o) == Approx(0.17));
+  CHECK(clearance_like(judge_keep_out(demos, held, near, INFINITY, 0.08), o) == 0.0);
+  // Nothing is learnt from an obstacle that was not kept, nor for the obstacle itself.
+  CHECK(clearance_like(b, b) == 0.0);
+  CHECK(clearance_like(o, o) == 0.0);
+  // In the way of one held-out path only. Five straight demonstrations at y = 0 pass an object at
+  // (0, 0.2) at 0.2; the held-out paths run at y = -0.22 (0.22 off theirs), but fold 0's at
+  // y = 0.18, inside the 0.2 circle: no evidence either way. Keeping it out takes it round the
+  // shorter side, -y, nearer its demonstration: not worse, so kept out like the obstacle (0.17,
+  // outside every demonstration). At y = 0.22 the shorter side is +y, away from it, worse by more
+  // than the standard error (0: the other folds are alike): dropped on evidence, it stays dropped.
+  std::vector<Eigen::MatrixXd> straight(5, line(0.0)), beside_held(5, line(-0.22));
+  const std::vector<Eigen::Vector2d> up(5, Eigen::Vector2d(0.0, 0.2));
+  beside_held[0] = line(0.18);
+  const KeepOutEvidence helped = judge_keep_out(straight, beside_held, up, INFINITY, 0.05);
+  REQUIRE(helped.in_the_way == std::vector<char>{1, 0, 0, 0, 0});
+  CHECK(helped.mean_with < helped.mean_without);
+  CHECK(clearance_like(helped, o) == Approx(0.17));
+  beside_held[0] = line(0.22);
+  const KeepOutEvidence hurt = judge_keep_out(straight, beside_held, up, INFINITY, 0.05);
+  REQUIRE(hurt.in_the_way == std::vector<char>{1, 0, 0, 0, 0});
+  CHECK(hurt.mean_with > hurt.mean_without + hurt.standard_error);
+  CHECK(clearance_like(hurt, o) == 0.0);
+  // In the way of two held-out paths and not kept (its keep-out makes them worse; the next test
+  // case's set): judged on evidence, so not kept out like anything.
+  std::vector<Eigen::MatrixXd> above(5, line(0.16, 0.1, 41, -0.25, 0.25)), below(5, line(-0.155, 0.1, 41, -0.25, 0.25));
+  const KeepOutEvidence worse = judge_keep_out(above, below, std::vector<Eigen::Vector2d>(5, Eigen::Vector2d::Zero()));
+  REQUIRE_FALSE(worse.kept);
+  CHECK(clearance_like(worse, o) == 0.0);
+  // Not judged (seen in two scenes): no radius, nothing like anything.
+  for (int m = 0; m < 3; ++m) beside[m] = Eigen::Vector2d(NAN, NAN);
+  CHECK(clearance_like(judge_keep_out(demos, held, beside, INFINITY, 0.05), o) == 0.0);
+}
+
 TEST_CASE("judge_keep_out leaves out the scenes an object was not seen in, as if they were not there") {
   // The five scenes of the first case plus a sixth in which the object was not seen (NaN centre,
   // a partly seen frame): its path went straight through where the object would be. Judged on

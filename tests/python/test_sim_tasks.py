@@ -259,3 +259,38 @@ def test_an_obstacle_missing_from_a_training_image_is_still_found_from_the_camer
     np.testing.assert_array_equal(a, b)
     np.testing.assert_array_equal(found_a.obstacles, found_b.obstacles)
     assert np.isfinite(found_a.obstacles).all()  # both obstacles are in the validation scene
+
+
+def test_an_obstacle_beside_every_demonstration_is_kept_out_like_the_one_they_went_round(tmp_path):
+    """Seed 1's five two-obstacles demonstrations: obstacle2 stands beside all five, so no held-out
+    path meets it and its own judgement has no evidence. It is kept out like the obstacle the
+    teacher went round (genlfd::clearance_like): at the teacher's clearance, on the teacher's side;
+    in a new scene with obstacle2 in the way, the path keeps that distance from it, where the
+    model without that keep-out runs through it."""
+    from genlfd.demos import load_demonstrations
+    from genlfd.pipeline import regress, train
+    from genlfd.sim.tasks.obstacle import SAFE_DISTANCE
+    from genlfd.sim.teacher import record_demonstrations
+    from genlfd.sim.workcell import ObjectPose
+
+    task = get_task("two-obstacles")
+    folder = tmp_path / "demos"
+    record_demonstrations(task, folder, 5, seed=1)
+    known = load_demonstrations(folder).training_set().known_frames
+    scenes = [{n: ObjectPose(known[n][m][0], known[n][m][1], known[n][m][3]) for n in known} for m in range(5)]
+    assert not any("obstacle2" in task.in_the_way(p) for p in scenes)  # the case this test is about
+    task_model, summary = train(folder, frames="known")
+    kept = {o.frame.name: o for o in task_model.obstacles}
+    assert sorted(kept) == ["obstacle", "obstacle2"]
+    rows = {r["frame"]: r for r in summary["obstacle_choice"]}
+    assert rows["obstacle"]["like"] is None and rows["obstacle2"]["like"] == "obstacle"
+    assert abs(kept["obstacle2"].radius - SAFE_DISTANCE) < 0.005  # known frames: no keypoints' reach
+    assert kept["obstacle2"].side == kept["obstacle"].side
+    poses = next(p for p in task.scene_poses(seed=5, n=50) if task.in_the_way(p) == ["obstacle2"])
+    leads = [(poses[n].x, poses[n].y, poses[n].yaw) for n in task_model.frame_names]
+    o, o2 = poses["obstacle"], poses["obstacle2"]
+    path = regress(task_model, leads, obstacles=[(o.x, o.y, o.yaw), (o2.x, o2.y, o2.yaw)])
+    low = path[:, 3] < 0.3  # below the block's top (0.28 m) and then some: where it could be hit
+    assert np.hypot(path[low, 1] - o2.x, path[low, 2] - o2.y).min() >= kept["obstacle2"].radius - 1e-9
+    unseen = regress(task_model, leads, obstacles=[(o.x, o.y, o.yaw), (np.nan, np.nan, np.nan)])
+    assert np.hypot(unseen[low, 1] - o2.x, unseen[low, 2] - o2.y).min() < kept["obstacle2"].radius

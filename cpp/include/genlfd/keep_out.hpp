@@ -108,6 +108,10 @@ struct KeepOutEvidence {
   /// Demonstrations whose held-out reproduction entered the circle: the object was in their way.
   std::vector<char> in_the_way;
   double extent = 0.0;  ///< as given: how far the object's keypoints reach from its centre
+  double top = INFINITY;  ///< as given: the object's top (world z)
+  /// The lowest height a demonstration the object was in the way of went round it at (z of its
+  /// sample nearest the centre below top); NaN when it was in no demonstration's way.
+  double pass_height = NAN;
   /// An obstacle: its clearance exceeds its extent, it stood in the way of two held-out
   /// reproductions at least (they entered the
   /// circle no demonstration entered), and the keep-out does not make the held-out paths
@@ -129,5 +133,26 @@ struct KeepOutEvidence {
 KeepOutEvidence judge_keep_out(const std::vector<Eigen::MatrixXd>& demos, const std::vector<Eigen::MatrixXd>& held_out,
                                const std::vector<Eigen::Vector2d>& centres, double top = INFINITY,
                                double extent = 0.0);
+
+/// The keep-out radius for an object no held-out reproduction met, learnt from an obstacle that
+/// was kept (@p obstacle, judged on the same demonstrations); 0 when it is not kept out like it.
+///
+/// Leave-one-out evidence exists only for an object that stood in the way of some demonstrations;
+/// one that stood beside every path is no evidence either way, and without a keep-out a new
+/// scene with it in the way sends the path through it (the workcell's two-obstacles task, seed 1,
+/// five demonstrations: the second block beside all five, then 29 of 32 collisions). What the
+/// teacher showed about the kept obstacle says what to do: it went round at a clearance from
+/// that object's keypoints' reach, at the height it carried at. So a candidate is kept out like
+/// it, with the same clearance beyond its own keypoints' reach (`obstacle.clearance -
+/// obstacle.extent + candidate.extent`), when
+/// - @p obstacle is kept, and the candidate was dropped for want of evidence only: in the way of
+///   fewer than two held-out reproductions, and keeping them out did not make them measurably
+///   worse (a candidate dropped on evidence stays dropped);
+/// - the candidate was judged at all (seen in three scenes or more, no demonstration over it);
+/// - no demonstration came nearer to it than that radius, so the keep-out would change none of
+///   them (the teacher never showed a path nearer, which would say it is no obstacle);
+/// - its top stands above obstacle.pass_height, so a path going round at that height would meet
+///   it (a flat card, which paths pass over, is not kept).
+double clearance_like(const KeepOutEvidence& candidate, const KeepOutEvidence& obstacle);
 
 }  // namespace genlfd

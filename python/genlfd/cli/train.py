@@ -104,9 +104,11 @@ def print_summary(s: dict) -> None:
     if s.get("obstacle_choice"):
         kept = [o for o in s["obstacle_choice"] if o["kept"]]
         print(f"obstacles, judged on held-out demonstrations ({len(s['obstacle_choice'])} other frames): " + (
-            "; ".join(f"{o['frame']} kept out at {o['clearance_m'] * 1000:.0f} mm (held-out error "
-                      f"{o['held_out_d_total'] * 1000:.1f} -> {o['with_keep_out'] * 1000:.1f} mm; in the way of "
-                      f"{sum(o['in_the_way'])} of {len(o['in_the_way'])} demonstrations)" for o in kept)
+            "; ".join(f"{o['frame']} kept out at {o['clearance_m'] * 1000:.0f} mm " + (
+                f"like {o['like']} (beside every demonstration, and taller than the height they went round "
+                f"{o['like']} at)" if o.get("like") else
+                f"(held-out error {o['held_out_d_total'] * 1000:.1f} -> {o['with_keep_out'] * 1000:.1f} mm; in the "
+                f"way of {sum(o['in_the_way'])} of {len(o['in_the_way'])} demonstrations)") for o in kept)
             or "none: no path kept its distance from another object"))
     if s.get("straightened"):
         numbers = [s["training"][m] for m in s["straightened"]] if "training" in s else s["straightened"]
