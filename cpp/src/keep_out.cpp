@@ -190,6 +190,47 @@ int straighten_detour(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& ce
   return static_cast<int>(last - first - 1);
 }
 
+Eigen::MatrixXd retime_straightened(const Eigen::Ref<const Eigen::MatrixXd>& before,
+                                    const Eigen::Ref<const Eigen::MatrixXd>& after) {
+  const Eigen::Index T = before.rows();
+  if (before.cols() != 3 || after.cols() < 3 || after.rows() != T || T < 2)
+    throw InvalidInput("retime_straightened: needs before (T, 3) and after (T, D >= 3) with T >= 2, got (" +
+                       std::to_string(T) + ", " + std::to_string(before.cols()) + ") and (" +
+                       std::to_string(after.rows()) + ", " + std::to_string(after.cols()) + ")");
+  if (!before.allFinite() || !after.allFinite()) throw InvalidInput("retime_straightened: a value is not finite");
+  // A step shorter than this did not move: a hold (the teacher's holds repeat the sample exactly).
+  constexpr double kStill = 1e-12;
+  Eigen::VectorXd ratio(T - 1);
+  std::vector<char> moving(T - 1);
+  double moving_steps = 0, moving_time = 0;
+  for (Eigen::Index i = 0; i + 1 < T; ++i) {
+    moving[i] = (before.row(i + 1) - before.row(i)).norm() > kStill;
+    // Straightening moves x-y only (z is kept), so a step's share of time follows its x-y
+    // length; a step that moved in z alone (a descent, a lift) keeps its share.
+    const double old_xy = (before.row(i + 1).head<2>() - before.row(i).head<2>()).norm();
+    ratio(i) = old_xy > kStill ? (after.row(i + 1).head<2>() - after.row(i).head<2>()).norm() / old_xy : 1.0;
+    if (moving[i]) moving_steps += 1, moving_time += ratio(i);
+  }
+  if (!(moving_time > 0) || (ratio.array() - 1.0).abs().maxCoeff() < 1e-12) return after;
+  // tau(i): the new time of sample i, in original sample steps; the moving steps scaled so the
+  // path ends at T - 1, as it did.
+  const double scale = moving_steps / moving_time;
+  Eigen::VectorXd tau(T);
+  tau(0) = 0;
+  for (Eigen::Index i = 0; i + 1 < T; ++i) tau(i + 1) = tau(i) + (moving[i] ? scale * ratio(i) : 1.0);
+  tau *= static_cast<double>(T - 1) / tau(T - 1);
+  Eigen::MatrixXd out(T, after.cols());
+  Eigen::Index i = 0;
+  for (Eigen::Index j = 0; j < T; ++j) {
+    const double when = static_cast<double>(j);
+    while (i + 2 < T && tau(i + 1) <= when) ++i;
+    const double span = tau(i + 1) - tau(i);
+    const double f = span > 0 ? std::clamp((when - tau(i)) / span, 0.0, 1.0) : 0.0;
+    out.row(j) = (1 - f) * after.row(i) + f * after.row(i + 1);
+  }
+  return out;
+}
+
 KeepOutEvidence judge_keep_out(const std::vector<Eigen::MatrixXd>& demos, const std::vector<Eigen::MatrixXd>& held_out,
                                const std::vector<Eigen::Vector2d>& centres, double top, double extent) {
   const size_t M = demos.size();

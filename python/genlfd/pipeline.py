@@ -305,8 +305,8 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
             # (genlfd::straighten_detour). Fitted without the samples near an obstacle instead,
             # it learnt the straight path from the two beside-demonstrations left there, and
             # wandered (30 workcell scenes: success 0.93 against 0.97).
-            straight, summary["straightened"] = _without_detours(paths, detours)
-            model_paths = [_with_yaw(p, y, yaw_order) for p, y in zip(straight, yaw)] if yaw_order else straight
+            data = [_with_yaw(p, y, yaw_order) for p, y in zip(paths, yaw)] if yaw_order else paths
+            model_paths, summary["straightened"] = _without_detours(data, detours)
             fitted = _fit(model, _demonstrations(model_paths, poses, specs, yaw_order), n_components, seed, yaw_order)
     summary["obstacles"] = [o.to_dict() for o in obstacles]
     xyz = np.concatenate([p[:, 1:4] for p in paths])
@@ -389,9 +389,10 @@ def _top(heights, members) -> float:
 
 
 def _without_detours(paths, detours) -> list:
-    """Copies of ``paths`` whose detours round the kept obstacles are straightened
-    (``genlfd::straighten_detour``; ``detours`` as :func:`_find_obstacles` returns them), and the
-    indices of the paths that had one."""
+    """Copies of ``paths`` (t, x, y, z, then any columns) whose detours round the kept obstacles
+    are straightened (``genlfd::straighten_detour``; ``detours`` as :func:`_find_obstacles`
+    returns them) and timed as the teacher would have timed the straight path
+    (``genlfd::retime_straightened``), and the indices of the paths that had one."""
     out = [np.array(p, float) for p in paths]
     moved = set()
     for m, centre, radius, top in detours:
@@ -401,6 +402,9 @@ def _without_detours(paths, detours) -> list:
                                                                top)
         if n:
             moved.add(m)
+    for m in moved:
+        out[m][:, 1:] = _genlfd.keep_out.retime_straightened(np.ascontiguousarray(paths[m][:, 1:4], float),
+                                                             np.ascontiguousarray(out[m][:, 1:]))
     return out, sorted(moved)
 
 

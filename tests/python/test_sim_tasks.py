@@ -294,3 +294,28 @@ def test_an_obstacle_beside_every_demonstration_is_kept_out_like_the_one_they_we
     assert np.hypot(path[low, 1] - o2.x, path[low, 2] - o2.y).min() >= kept["obstacle2"].radius - 1e-9
     unseen = regress(task_model, leads, obstacles=[(o.x, o.y, o.yaw), (np.nan, np.nan, np.nan)])
     assert np.hypot(unseen[low, 1] - o2.x, unseen[low, 2] - o2.y).min() < kept["obstacle2"].radius
+
+
+def test_a_straightened_detour_is_timed_as_the_teacher_times_the_straight_path():
+    """The teacher draws at constant speed, so in a scene with the obstacle in the way it reaches
+    the grasp 2-6 samples earlier than in the same scene without it. Straightened
+    (genlfd::straighten_detour) the demonstration keeps that timing; re-timed
+    (genlfd::retime_straightened) it grasps within one sample of the obstacle-free teacher."""
+    from genlfd import _genlfd
+    from genlfd.sim.tasks.obstacle import SAFE_DISTANCE
+    from genlfd.sim.waypoints import grasp_index
+    from genlfd.sim.workcell import OBSTACLE
+
+    task = get_task("obstacle")
+    scenes = [p for p in task.scene_poses(seed=1, n=30) if task.in_the_way(p)][:10]
+    assert len(scenes) == 10
+    for poses in scenes:
+        detour = ScriptedTeacher(task).path(poses)
+        free = grasp_index(ScriptedTeacher(task.without_obstacles()).path(poses))
+        o = poses["obstacle"]
+        xyz = np.ascontiguousarray(detour[:, 1:4])
+        straight, moved = _genlfd.keep_out.straighten_detour(xyz, (o.x, o.y), SAFE_DISTANCE, OBSTACLE[2])
+        assert moved > 0
+        assert grasp_index(detour) <= free - 2
+        retimed = _genlfd.keep_out.retime_straightened(xyz, np.column_stack([straight, detour[:, 4]]))
+        assert abs(grasp_index(np.column_stack([detour[:, 0], retimed])) - free) <= 1

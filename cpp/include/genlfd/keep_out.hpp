@@ -11,12 +11,14 @@
 /// is the clearance the demonstrations kept from the object's centre where it was in their way;
 /// it is kept only on leave-one-out evidence (judge_keep_out()): held-out reproductions enter it
 /// where no demonstration did, and keeping them out costs nothing measurable. A distractor the
-/// paths merely never met gives a circle no held-out reproduction enters, and is dropped.
+/// paths merely never met gives a circle no held-out reproduction enters, and is dropped, unless
+/// it stood beside every path while another object was kept (clearance_like()).
 ///
 /// Reproduction takes each stretch of a path that enters a circle round it the way a teacher goes
 /// (keep_out(): along the tangent, round the arc, along the tangent on), on the side the
 /// demonstrations went round, so a path beside the object is not touched; training straightens
-/// the demonstrations' detours (straighten_detour()), so the keep-out alone bends the path.
+/// the demonstrations' detours (straighten_detour(), retime_straightened()), so the keep-out alone
+/// bends the path.
 /// A keep-out is an upright cylinder from the table to the object's top: paths pass over a low
 /// object (a card, a flat distractor) without going round it. Where the object's height is not
 /// known (photos without depth) it is taken as unbounded.
@@ -88,6 +90,35 @@ int keep_out(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& centre, dou
 /// @throws InvalidInput for an empty or non-finite path, or a negative or non-finite radius
 int straighten_detour(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& centre, double radius,
                       double top = INFINITY);
+
+/// A straightened demonstration timed as its teacher would have timed the straight path.
+///
+/// straighten_detour() moves a detour's samples onto the chord and keeps their times, so the
+/// straight stretch takes as long as the detour did and the rest of the path is where it was in
+/// time: a teacher moving at constant speed reaches the grasp 5-10 samples earlier in a
+/// demonstration with a detour than in the same scene without one. TP-GMR at a time then mixes
+/// phases across demonstrations (the grasp of some with the approach of others): a model fitted
+/// to such demonstrations planned grasps 2-5 mm into the table (two-obstacles, seed 1, ten
+/// demonstrations, scene 38) and wobbled where the obstacle-free model did not (obstacle task,
+/// seed 1: more sharp turns than it in 9 of 51 scenes with the obstacle beside).
+///
+/// Each step between samples keeps its share of the demonstration's speed: a step that moved
+/// takes time in proportion to its new x-y length over its old one (straightening moves x-y
+/// only; a step that moved in z alone keeps its share), all moving steps scaled alike so that
+/// the path ends when it did; a step that did not move (a hold, as where the gripper closes)
+/// keeps its duration. The path is then read at the original sample times, linearly between its
+/// samples. Measured on the workcell's obstacle teacher (20 scenes with the obstacle in the way,
+/// against its path in the same scene without the obstacle, at equal t): the grasp 4.2 samples
+/// early straightened, 0.3 re-timed; x-y 6.0 -> 7.0 mm, z 20.5 -> 16.0 mm (the detour climbs to
+/// its carrying height sooner, which no re-timing undoes). Shares by 3-D length: 1.5 samples
+/// early, 8.7 mm, 15.8 mm.
+/// @param before (T, 3) x, y, z before straightening
+/// @param after (T, D), D >= 3: x, y, z after straightening, then any other columns (gripper,
+///        yaw's cos and sin), read at the new times alike; no time column
+/// @returns (T, D) @p after re-timed; @p after itself when nothing moved
+/// @throws InvalidInput if the shapes disagree, T < 2 or a value is not finite
+Eigen::MatrixXd retime_straightened(const Eigen::Ref<const Eigen::MatrixXd>& before,
+                                    const Eigen::Ref<const Eigen::MatrixXd>& after);
 
 /// The leave-one-out case for one candidate object.
 struct KeepOutEvidence {
