@@ -190,42 +190,48 @@ int straighten_detour(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& ce
   return static_cast<int>(last - first - 1);
 }
 
-Eigen::MatrixXd retime_straightened(const Eigen::Ref<const Eigen::MatrixXd>& before,
-                                    const Eigen::Ref<const Eigen::MatrixXd>& after) {
+Eigen::MatrixXd retime_reshaped(const Eigen::Ref<const Eigen::MatrixXd>& before,
+                                const Eigen::Ref<const Eigen::MatrixXd>& after, const Eigen::Ref<const Eigen::VectorXd>& t) {
   const Eigen::Index T = before.rows();
-  if (before.cols() != 3 || after.cols() < 3 || after.rows() != T || T < 2)
-    throw InvalidInput("retime_straightened: needs before (T, 3) and after (T, D >= 3) with T >= 2, got (" +
-                       std::to_string(T) + ", " + std::to_string(before.cols()) + ") and (" +
-                       std::to_string(after.rows()) + ", " + std::to_string(after.cols()) + ")");
-  if (!before.allFinite() || !after.allFinite()) throw InvalidInput("retime_straightened: a value is not finite");
+  if (before.cols() != 3 || after.cols() < 3 || after.rows() != T || T < 2 || (t.size() != 0 && t.size() != T))
+    throw InvalidInput("retime_reshaped: needs before (T, 3), after (T, D >= 3) and T or no times, T >= 2; got (" +
+                       std::to_string(T) + ", " + std::to_string(before.cols()) + "), (" +
+                       std::to_string(after.rows()) + ", " + std::to_string(after.cols()) + ") and " +
+                       std::to_string(t.size()) + " times");
+  if (!before.allFinite() || !after.allFinite() || !t.allFinite())
+    throw InvalidInput("retime_reshaped: a value is not finite");
+  Eigen::VectorXd when = t.size() ? Eigen::VectorXd(t) : Eigen::VectorXd::LinSpaced(T, 0.0, static_cast<double>(T - 1));
+  for (Eigen::Index i = 0; i + 1 < T; ++i)
+    if (!(when(i + 1) > when(i))) throw InvalidInput("retime_reshaped: the times must ascend");
   // A step shorter than this did not move: a hold (the teacher's holds repeat the sample exactly).
   constexpr double kStill = 1e-12;
   Eigen::VectorXd ratio(T - 1);
   std::vector<char> moving(T - 1);
-  double moving_steps = 0, moving_time = 0;
+  double moving_time = 0, new_moving_time = 0;
   for (Eigen::Index i = 0; i + 1 < T; ++i) {
     moving[i] = (before.row(i + 1) - before.row(i)).norm() > kStill;
-    // Straightening moves x-y only (z is kept), so a step's share of time follows its x-y
-    // length; a step that moved in z alone (a descent, a lift) keeps its share.
+    // Both edits move x-y only (z is kept), so a step's share of time follows its x-y length; a
+    // step that moved in z alone (a descent, a lift) keeps its share.
     const double old_xy = (before.row(i + 1).head<2>() - before.row(i).head<2>()).norm();
     ratio(i) = old_xy > kStill ? (after.row(i + 1).head<2>() - after.row(i).head<2>()).norm() / old_xy : 1.0;
-    if (moving[i]) moving_steps += 1, moving_time += ratio(i);
+    const double dt = when(i + 1) - when(i);
+    if (moving[i]) moving_time += dt, new_moving_time += ratio(i) * dt;
   }
-  if (!(moving_time > 0) || (ratio.array() - 1.0).abs().maxCoeff() < 1e-12) return after;
-  // tau(i): the new time of sample i, in original sample steps; the moving steps scaled so the
-  // path ends at T - 1, as it did.
-  const double scale = moving_steps / moving_time;
+  if (!(new_moving_time > 0) || (ratio.array() - 1.0).abs().maxCoeff() < 1e-12) return after;
+  // tau(i): the new time of sample i; the moving steps scaled so the path ends when it did.
+  const double scale = moving_time / new_moving_time;
   Eigen::VectorXd tau(T);
-  tau(0) = 0;
-  for (Eigen::Index i = 0; i + 1 < T; ++i) tau(i + 1) = tau(i) + (moving[i] ? scale * ratio(i) : 1.0);
-  tau *= static_cast<double>(T - 1) / tau(T - 1);
+  tau(0) = when(0);
+  for (Eigen::Index i = 0; i + 1 < T; ++i)
+    tau(i + 1) = tau(i) + (moving[i] ? scale * ratio(i) : 1.0) * (when(i + 1) - when(i));
+  // Rounding aside, tau already ends at when(T - 1); pin it there.
+  tau = when(0) + (tau.array() - when(0)) * ((when(T - 1) - when(0)) / (tau(T - 1) - when(0)));
   Eigen::MatrixXd out(T, after.cols());
   Eigen::Index i = 0;
   for (Eigen::Index j = 0; j < T; ++j) {
-    const double when = static_cast<double>(j);
-    while (i + 2 < T && tau(i + 1) <= when) ++i;
+    while (i + 2 < T && tau(i + 1) <= when(j)) ++i;
     const double span = tau(i + 1) - tau(i);
-    const double f = span > 0 ? std::clamp((when - tau(i)) / span, 0.0, 1.0) : 0.0;
+    const double f = span > 0 ? std::clamp((when(j) - tau(i)) / span, 0.0, 1.0) : 0.0;
     out.row(j) = (1 - f) * after.row(i) + f * after.row(i + 1);
   }
   return out;
@@ -289,8 +295,9 @@ KeepOutEvidence judge_keep_out(const std::vector<Eigen::MatrixXd>& demos, const 
     double r = INFINITY;
     for (size_t o : seen)
       if (o != m) r = std::min(r, e.demo_approach[o]);
+    // Kept out as a reproduction keeps out (TaskModel::reproduce): the way round, re-timed.
     Eigen::MatrixXd xy = held_out[m].leftCols(3);
-    keep_out(xy, centres[m], r, top, side_without(m));
+    if (keep_out(xy, centres[m], r, top, side_without(m)) && xy.rows() >= 2) xy = retime_reshaped(held_out[m].leftCols(3), xy);
     e.error_without[m] = metrics::d_total(held_out[m].leftCols(2), demos[m].leftCols(2));
     e.error_with[m] = metrics::d_total(xy, demos[m].leftCols(2));
   }

@@ -392,7 +392,7 @@ def _without_detours(paths, detours) -> list:
     """Copies of ``paths`` (t, x, y, z, then any columns) whose detours round the kept obstacles
     are straightened (``genlfd::straighten_detour``; ``detours`` as :func:`_find_obstacles`
     returns them) and timed as the teacher would have timed the straight path
-    (``genlfd::retime_straightened``), and the indices of the paths that had one."""
+    (``genlfd::retime_reshaped``), and the indices of the paths that had one."""
     out = [np.array(p, float) for p in paths]
     moved = set()
     for m, centre, radius, top in detours:
@@ -403,7 +403,7 @@ def _without_detours(paths, detours) -> list:
         if n:
             moved.add(m)
     for m in moved:
-        out[m][:, 1:] = _genlfd.keep_out.retime_straightened(np.ascontiguousarray(paths[m][:, 1:4], float),
+        out[m][:, 1:] = _genlfd.keep_out.retime_reshaped(np.ascontiguousarray(paths[m][:, 1:4], float),
                                                              np.ascontiguousarray(out[m][:, 1:]))
     return out, sorted(moved)
 

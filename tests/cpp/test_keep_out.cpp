@@ -351,7 +351,7 @@ TEST_CASE("straighten_detour keeps a lift in place and leaves detours that are n
   CHECK_THROWS_AS(straighten_detour(empty, Eigen::Vector2d::Zero(), 0.1), InvalidInput);
 }
 
-TEST_CASE("retime_straightened times a straightened path as a constant-speed teacher would, holds kept") {
+TEST_CASE("retime_reshaped times a reshaped path as a constant-speed teacher would, holds kept") {
   // Seven samples along x, a hold between samples 3 and 4 (the gripper closes: g 0 -> 1). The
   // straightening halved the first two steps: x 0, 1, 2, 3, 3, 4, 5 -> 0, 0.5, 1, 2, 2, 3, 4. By
   // hand: the moving steps' length ratios 0.5, 0.5, 1, 1, 1 sum to 4 over 5 moving steps, so each
@@ -360,7 +360,7 @@ TEST_CASE("retime_straightened times a straightened path as a constant-speed tea
   Eigen::MatrixXd before(7, 3), after(7, 4);
   const double xb[] = {0, 1, 2, 3, 3, 4, 5}, xa[] = {0, 0.5, 1, 2, 2, 3, 4}, g[] = {0, 0, 0, 0, 1, 1, 1};
   for (int i = 0; i < 7; ++i) before.row(i) << xb[i], 0.1, 0.2, after.row(i) << xa[i], 0.1, 0.2, g[i];
-  const Eigen::MatrixXd r = retime_straightened(before, after);
+  const Eigen::MatrixXd r = retime_reshaped(before, after);
   const double want_x[] = {0, 0.8, 1.6, 2.0, 2.4, 3.2, 4.0}, want_g[] = {0, 0, 0, 0.5, 1, 1, 1};
   for (int j = 0; j < 7; ++j) {
     CHECK(r(j, 0) == Approx(want_x[j]).margin(1e-12));
@@ -377,7 +377,7 @@ TEST_CASE("retime_straightened times a straightened path as a constant-speed tea
   Eigen::MatrixXd down(4, 3), flat(4, 3);
   down << 0, 0, 0.2, 0, 0, 0.1, 1, 0, 0.1, 2, 0, 0.1;
   flat << 0, 0, 0.2, 0, 0, 0.1, 0.5, 0, 0.1, 1, 0, 0.1;
-  const Eigen::MatrixXd d = retime_straightened(down, flat);
+  const Eigen::MatrixXd d = retime_reshaped(down, flat);
   CHECK(d(1, 2) == Approx(0.2 - 0.1 * 2 / 3.0));
   CHECK(d(1, 0) == Approx(0.0).margin(1e-12));
   CHECK(d(2, 0) == Approx(0.5 * 2 / 3.0));
@@ -385,7 +385,26 @@ TEST_CASE("retime_straightened times a straightened path as a constant-speed tea
   // Nothing straightened: the path as it was.
   Eigen::MatrixXd same(7, 4);
   same << before, Eigen::VectorXd::Map(g, 7);
-  CHECK(retime_straightened(before, same) == same);
-  CHECK_THROWS_AS(retime_straightened(before, after.topRows(6)), InvalidInput);
-  CHECK_THROWS_AS(retime_straightened(before, after.leftCols(2)), InvalidInput);
+  CHECK(retime_reshaped(before, same) == same);
+  // Times a training grid (0.01 s apart) instead of sample steps: the same path.
+  const Eigen::VectorXd grid = Eigen::VectorXd::LinSpaced(7, 0.01, 0.07);
+  CHECK(retime_reshaped(before, after, grid).isApprox(r, 1e-12));
+  // Uneven times: x 0, 1, 2 at t 0, 1, 3, the first step halved (0, 0.5, 1.5). Moving time 3 s,
+  // new 0.5 * 1 + 1 * 2 = 2.5 s, so 1.2 times each: new times 0, 0.6, 3. At t = 1: a sixth of the
+  // way from 0.5 to 1.5.
+  Eigen::VectorXd uneven(3);
+  uneven << 0.0, 1.0, 3.0;
+  Eigen::MatrixXd slow(3, 3), halved(3, 3);
+  slow << 0, 0, 0, 1, 0, 0, 2, 0, 0;
+  halved << 0, 0, 0, 0.5, 0, 0, 1.5, 0, 0;
+  const Eigen::MatrixXd u = retime_reshaped(slow, halved, uneven);
+  CHECK(u(1, 0) == Approx(0.5 + 1.0 / 6));
+  CHECK(u(2, 0) == Approx(1.5));
+  uneven.resize(7);
+  uneven << 0.0, 0.1, 0.2, 0.3, 0.4, 0.6, 0.8;
+  Eigen::VectorXd back = uneven;
+  back(3) = 0.2;
+  CHECK_THROWS_AS(retime_reshaped(before, after, back), InvalidInput);
+  CHECK_THROWS_AS(retime_reshaped(before, after.topRows(6)), InvalidInput);
+  CHECK_THROWS_AS(retime_reshaped(before, after.leftCols(2)), InvalidInput);
 }

@@ -168,11 +168,15 @@ TEST_CASE("a task model keeps its paths out of its obstacles where they are foun
   CHECK(d.minCoeff() >= 0.05 - 1e-9);
   const Eigen::VectorXd d_free = (free.values.middleCols(1, 2).rowwise() - centre.transpose()).rowwise().norm();
   REQUIRE(d_free.minCoeff() < 0.02);  // the free path ran through it
-  // Only x-y moves, and the ends stay: the way round runs from the path's own samples.
+  // The times and the ends stay: the way round runs from the path's own samples. It is the
+  // keep-out's way round (keep_out()), re-timed (retime_reshaped(): tested in test_keep_out.cpp).
   CHECK(kept.values.col(0) == free.values.col(0));
-  CHECK(kept.values.rightCols(2) == free.values.rightCols(2));
   CHECK(kept.values.topRows(1) == free.values.topRows(1));
-  CHECK(kept.values.bottomRows(1) == free.values.bottomRows(1));
+  CHECK(kept.values.bottomRows(1).isApprox(free.values.bottomRows(1), 1e-12));
+  Eigen::MatrixXd alone = free.values.middleCols(1, 4);
+  REQUIRE(keep_out(alone.leftCols(3), centre, 0.05) > 0);
+  const Eigen::MatrixXd retimed = retime_reshaped(free.values.middleCols(1, 3), alone, free.values.col(0));
+  CHECK(kept.values.middleCols(1, 4).isApprox(retimed, 1e-12));
   // Not in the scene (not given): the path is the free one.
   CHECK(tm.reproduce(tm.given(frames)).values == free.values);
   LocatedFrames wrong = found;

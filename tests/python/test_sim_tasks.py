@@ -300,7 +300,7 @@ def test_a_straightened_detour_is_timed_as_the_teacher_times_the_straight_path()
     """The teacher draws at constant speed, so in a scene with the obstacle in the way it reaches
     the grasp 2-6 samples earlier than in the same scene without it. Straightened
     (genlfd::straighten_detour) the demonstration keeps that timing; re-timed
-    (genlfd::retime_straightened) it grasps within one sample of the obstacle-free teacher."""
+    (genlfd::retime_reshaped) it grasps within one sample of the obstacle-free teacher."""
     from genlfd import _genlfd
     from genlfd.sim.tasks.obstacle import SAFE_DISTANCE
     from genlfd.sim.waypoints import grasp_index
@@ -317,5 +317,5 @@ def test_a_straightened_detour_is_timed_as_the_teacher_times_the_straight_path()
         straight, moved = _genlfd.keep_out.straighten_detour(xyz, (o.x, o.y), SAFE_DISTANCE, OBSTACLE[2])
         assert moved > 0
         assert grasp_index(detour) <= free - 2
-        retimed = _genlfd.keep_out.retime_straightened(xyz, np.column_stack([straight, detour[:, 4]]))
+        retimed = _genlfd.keep_out.retime_reshaped(xyz, np.column_stack([straight, detour[:, 4]]))
         assert abs(grasp_index(np.column_stack([detour[:, 0], retimed])) - free) <= 1

@@ -178,7 +178,8 @@ public:
   LocatedFrames given(const std::map<std::string, Eigen::Vector3d>& poses) const;
 
   /// The TP-GMR path on the training time grid, or at times @p t (inside the trained range), kept
-  /// out of every obstacle found (keep_out(): a stretch entering a circle taken round it).
+  /// out of every obstacle found (keep_out(): a stretch entering a circle taken round it) and then
+  /// re-timed so the way round takes the time it takes at the path's speed (retime_reshaped()).
   /// @throws InvalidInput for times outside the trained range, a wrong number of frames, or a
   ///         path beyond the workspace's reach margin (naming the sample and the box)
   TaskPath reproduce(const LocatedFrames& frames) const;
@@ -212,7 +213,8 @@ public:
 
 private:
   LocatedFrames locate_groups(const cv::Mat& image, const cv::Mat& depth, LocatedFrames out) const;
-  void keep_out_obstacles(Eigen::MatrixXd& values, const Eigen::MatrixX3d& poses) const;
+  /// @returns the number of samples moved
+  int keep_out_obstacles(Eigen::MatrixXd& values, const Eigen::MatrixX3d& poses) const;
 
   TaskGMM model_;
   std::vector<FrameSpec> frames_;

@@ -349,8 +349,8 @@ LocatedFrames TaskModel::locate_groups(const cv::Mat& image, const cv::Mat& dept
   return out;
 }
 
-void TaskModel::keep_out_obstacles(Eigen::MatrixXd& values, const Eigen::MatrixX3d& poses) const {
-  if (poses.rows() == 0) return;
+int TaskModel::keep_out_obstacles(Eigen::MatrixXd& values, const Eigen::MatrixX3d& poses) const {
+  if (poses.rows() == 0) return 0;
   if (poses.rows() != static_cast<Eigen::Index>(obstacles_.size()))
     throw InvalidInput("expected " + std::to_string(obstacles_.size()) + " obstacle poses (NaN rows for one not in the "
                        "scene) or none, got " + std::to_string(poses.rows()));
@@ -374,6 +374,7 @@ void TaskModel::keep_out_obstacles(Eigen::MatrixXd& values, const Eigen::MatrixX
   // the stretch inside goes onto the arc. Pushed out of one circle, a stretch may still enter
   // another's: a few rounds settle obstacles that stand apart; circles that overlap keep the last
   // word.
+  int total = 0;
   for (int round = 0; round < 3; ++round) {
     int moved = 0;
     for (size_t k = 0; k < obstacles_.size(); ++k) {
@@ -388,8 +389,10 @@ void TaskModel::keep_out_obstacles(Eigen::MatrixXd& values, const Eigen::MatrixX
         moved += genlfd::keep_out(values.middleCols(1, 3), centres[k], ko.radius, ko.top, ko.side, false);
       }
     }
+    total += moved;
     if (!moved) break;
   }
+  return total;
 }
 
 TaskPath TaskModel::reproduce(const LocatedFrames& frames) const { return reproduce(frames, tpgmm().time_grid()); }
@@ -425,7 +428,36 @@ TaskPath TaskModel::reproduce(const LocatedFrames& frames, const Eigen::RowVecto
   out.values.col(4) = out.values.col(4).cwiseMax(0.0).cwiseMin(1.0);
   if (yaw_order_)
     for (Eigen::Index i = 0; i < t.size(); ++i) out.values(i, 5) = std::atan2(r.means(5, i), r.means(4, i)) / yaw_order_;
-  keep_out_obstacles(out.values, frames.obstacles);
+  const Eigen::MatrixXd straight = out.values.middleCols(1, 3);
+  const bool ascending = (t.tail(t.size() - 1).array() > t.head(t.size() - 1).array()).all();
+  if (keep_out_obstacles(out.values, frames.obstacles) && t.size() >= 2 && ascending) {
+    // The way round in the time the teacher would take (retime_reshaped()): outputs, the yaw's
+    // (cos, sin) and the covariances read at the new times alike.
+    const Eigen::Index O = r.covariances.rows(), Y = yaw_order_ ? 2 : 0;
+    Eigen::MatrixXd cols(t.size(), 4 + Y + O);
+    cols.leftCols(4) = out.values.middleCols(1, 4);
+    if (Y) cols.middleCols(4, 2) = r.means.middleRows(4, 2).transpose();
+    cols.rightCols(O) = r.covariances.transpose();
+    cols = retime_reshaped(straight, cols, t.transpose());
+    out.values.middleCols(1, 4) = cols.leftCols(4);
+    if (Y)
+      for (Eigen::Index i = 0; i < t.size(); ++i) out.values(i, 5) = std::atan2(cols(i, 5), cols(i, 4)) / yaw_order_;
+    r.covariances = cols.rightCols(O).transpose();
+    // Read between samples on the arc, a sample sits up to the arc's sag inside the circle (d^2 /
+    // 8 r: 0.04 mm for 6 mm steps round 13 cm): back onto it, so the learnt distance holds exactly.
+    for (size_t k = 0; k < obstacles_.size(); ++k) {
+      const Eigen::Vector3d lead = frames.obstacles.row(static_cast<Eigen::Index>(k)).transpose();
+      if (!lead.allFinite()) continue;
+      const KeepOut& ko = obstacles_[k].keep_out;
+      const Eigen::Vector2d c = ko.world_centre(lead);
+      for (Eigen::Index i = 0; i < t.size(); ++i) {
+        const Eigen::Vector2d v = out.values.row(i).segment<2>(1).transpose() - c;
+        const double d = v.norm();
+        if (out.values(i, 3) < ko.top + ko.radius && d < ko.radius && d > ko.radius - 1e-3 && d > 0)
+          out.values.row(i).segment<2>(1) = (c + v * (ko.radius / d)).transpose();
+      }
+    }
+  }
   out.covariances = std::move(r.covariances);
   out.frames = frames;
   if (workspace_) refuse_beyond_reach(out.values, *workspace_);
