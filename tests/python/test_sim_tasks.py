@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from genlfd.cli import main as cli_main
+from genlfd.errors import InvalidInput
 from genlfd.hands import SkinHandDetector, hand_frame
 from genlfd.sim import Executor, Scene, ScriptedTeacher, get_task
 from genlfd.sim.evaluation import evaluation_poses, occluder
@@ -36,7 +37,11 @@ def test_each_tasks_teacher_succeeds_when_replayed(name):
             scene.place(poses)
             scene.step(5)
             path = teacher.path(poses)
-            verdict = task.judge(scene, poses, executor.execute(path[:, :5], yaw=path[:, 5]))
+            try:
+                verdict = task.judge(scene, poses, executor.execute(path[:, :5], yaw=path[:, 5]))
+            except InvalidInput as refused:  # the executor's reach check
+                failures.append((k, "refused", str(refused)))
+                continue
             if not verdict.success:
                 failures.append((k, verdict.failure, verdict.detail))
     assert len(failures) <= math.floor(N_REPLAY * (1 - REPLAY_SHARE[name])), failures

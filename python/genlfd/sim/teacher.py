@@ -124,7 +124,10 @@ def record_demonstrations(task: Task, folder, n_demos: int, seed: int = 0, *, sc
             scene.step(5)
             obs = scene.observe()
             path = teacher.path(poses)
-            result = executor.execute(path[:, :5], yaw=path[:, 5])
+            try:
+                result = executor.execute(path[:, :5], yaw=path[:, 5])
+            except InvalidInput:  # beyond the arm's reach: a demonstration that did not succeed
+                continue
             if not task.judge(scene, poses, result).success:
                 continue
             if writer is not None:

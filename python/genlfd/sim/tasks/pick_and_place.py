@@ -26,6 +26,10 @@ GRASP_HEIGHT = 0.020
 PRE_GRASP_CLEARANCE = 0.10  # over the object's top face
 DROP_CLEARANCE = 0.10  # over a container's rim
 MIDWAY_HEIGHT = 0.25
+# The half-way point stays this far from the robot's base axis: nearer, the arm cannot reach
+# (genlfd.sim.executor.REACH_RADIUS starts at 0.15 m). Sorting's green bin stands beside the
+# base, and a board on the far side put the half-way point at 0.149 m (seed 2024, scene 62).
+MIDWAY_BASE_CLEARANCE = 0.20
 HANDOVER_GAP = 0.015  # the held object's underside over the palm where it is let go
 HANDOVER_TOLERANCE = 0.03  # success: released at most this far above the palm, over it
 PALM_MARGIN = 0.01  # ... with its centre within the palm's outline grown by this
@@ -63,9 +67,14 @@ class PickAndPlace(Task):
         return (target.x, target.y, body(self.place).top + DROP_CLEARANCE)
 
     def midway(self, poses: dict) -> list:
-        """Waypoints between the grasp and the drop (default: one, half-way, at the carrying height)."""
+        """Waypoints between the grasp and the drop (default: one, half-way, at the carrying height,
+        moved out to :data:`MIDWAY_BASE_CLEARANCE` from the robot's base where it falls nearer)."""
         a, b = poses[self.pick], poses[self.place]
-        return [Waypoint(((a.x + b.x) / 2, (a.y + b.y) / 2, MIDWAY_HEIGHT), 1.0)]
+        mid = np.array([(a.x + b.x) / 2, (a.y + b.y) / 2])
+        r = float(np.hypot(*mid))
+        if 0 < r < MIDWAY_BASE_CLEARANCE:
+            mid *= MIDWAY_BASE_CLEARANCE / r
+        return [Waypoint((float(mid[0]), float(mid[1]), MIDWAY_HEIGHT), 1.0)]
 
     def waypoints(self, poses: dict, grasp_hold: int, drop_hold: int) -> list:
         obj = poses[self.pick]
