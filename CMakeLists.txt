@@ -76,6 +76,7 @@ add_library(genlfd STATIC
   # evaluation
   cpp/src/metrics.cpp
   cpp/src/keep_out.cpp
+  cpp/src/timing.cpp
 )
 add_library(genlfd::genlfd ALIAS genlfd)
 target_include_directories(genlfd PUBLIC
@@ -121,6 +122,7 @@ if(GENLFD_BUILD_PYTHON)
     cpp/bindings/errors.cpp
     cpp/bindings/metrics.cpp
     cpp/bindings/keep_out.cpp
+    cpp/bindings/timing.cpp
     cpp/bindings/rings.cpp
     cpp/bindings/convert.cpp
     cpp/bindings/tpgmm.cpp

@@ -59,7 +59,6 @@ void bind_keep_out(py::module_& m) {
   s.def("judge_keep_out", &judge_keep_out, py::arg("demos"), py::arg("held_out"), py::arg("centres"),
         py::arg("top") = INFINITY, py::arg("extent") = 0.0);
   s.def("clearance_like", &clearance_like, py::arg("candidate"), py::arg("obstacle"));
-  s.def("retime_reshaped", &retime_reshaped, py::arg("before"), py::arg("after"), py::arg("t") = Eigen::VectorXd());
 }
 
 }  // namespace genlfd::bindings

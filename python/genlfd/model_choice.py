@@ -1,5 +1,6 @@
 """What ``genlfd train`` chooses from the demonstrations instead of asking the user: plain or ring
-TP-GMM, the number of components K, and the smallest redundant-frame group a lead may come from.
+TP-GMM, the number of components K, the smallest redundant-frame group a lead may come from, and
+how the reproduced path is timed.
 
 Every choice is judged as the relevant frames are (:func:`genlfd.orientation.choose_frames`): fit
 on all training demonstrations but one, reproduce the one left out from its own frame poses, and
@@ -163,11 +164,67 @@ def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, see
     return best["model"], k_best, ring["anchored"], table
 
 
+def choose_timing(paths: np.ndarray, held_out: Sequence[np.ndarray]) -> dict:
+    """How the model's path is timed (``genlfd::Timing``): as regressed, or re-timed to constant
+    speed (``genlfd::retime_constant_speed``), the simplest within one standard error of the
+    other on the held-out demonstrations.
+
+    A teacher who moves at constant speed spends a share of the time on each part of the path
+    that depends on the whole path's length (the original tool densifies every demonstration to
+    200 steps of equal length: on thesis cubeinbox3OFOF the grasp is left at sample 48 to 78), so
+    demonstrations at equal t are at different points of their way and TP-GMR mixes them. The
+    held-out reproductions (``held_out``, each demonstration's by the model fitted without it)
+    tell whether timing the regressed shape at constant speed brings it closer to the teacher.
+    Demonstrations that hold still (a step that does not move, as the workcell's teacher does
+    while the gripper closes) are not judged: re-timed at constant speed the path would not stop
+    there, so they keep the regression's timing.
+
+    Parameters
+    ----------
+    paths : ndarray (M, T, >= 4)
+        Columns t, x, y, z (then any).
+    held_out : sequence of ndarray (T, >= 4)
+        Per demonstration, its held-out reproduction (columns t, x, y, z, then any), at its times.
+
+    Returns
+    -------
+    dict
+        ``value`` ("as-regressed" or "constant-speed"), ``by``, ``why`` and, when judged,
+        ``table``: per timing ``timing``, ``loo_cost_m``, ``loo_se_m``, ``folds_m``.
+    """
+    from genlfd import _genlfd
+
+    timings = tuple(_genlfd.timing.TIMINGS)
+    if len(held_out) != len(paths) or len(paths) < 2:
+        raise InvalidInput(f"choosing the timing needs one held-out reproduction per demonstration (at least 2), "
+                           f"got {len(held_out)} for {len(paths)}")
+    still = sum(int((np.linalg.norm(np.diff(np.asarray(p, float)[:, 1:4], axis=0), axis=1) <= 1e-12).sum())
+                for p in paths)
+    if still:
+        return {"value": timings[0], "by": "default", "why": f"the demonstrations hold still ({still} steps), which a "
+                "path re-timed at constant speed would not"}
+    rows = []
+    for timing in timings:
+        folds = []
+        for path, held in zip(paths, held_out):
+            path, held = np.asarray(path, float), np.asarray(held, float)
+            xyz = held[:, 1:4]
+            if timing != timings[0]:
+                xyz = _genlfd.timing.retime_constant_speed(np.ascontiguousarray(xyz), held[:, 0])
+            folds.append(np.linalg.norm(xyz[:, :2] - path[:, 1:3], axis=1).mean())
+        folds = np.array(folds)
+        rows.append({"timing": timing, "loo_cost_m": float(folds.mean()),
+                     "loo_se_m": float(folds.std(ddof=1) / np.sqrt(len(folds))), "folds_m": [float(f) for f in folds]})
+    best = one_standard_error(rows, lambda r: (timings.index(r["timing"]),))
+    return {"value": best["timing"], "by": "leave-one-out", "why": "constant speed only when the held-out "
+            "demonstrations are closer to it by more than one standard error", "table": rows}
+
+
 def choose_group_size(rows: Sequence[dict]) -> dict:
     """The smallest-group choice among ``rows`` (each ``min_group_size``, ``loo_cost_m``,
     ``loo_se_m`` of its best relevant frames): the largest size within one standard error."""
     return one_standard_error(rows, lambda r: -r["min_group_size"])
 
 
-__all__ = ["COMPONENT_GRID", "GROUP_SIZES", "KINDS", "choose_group_size", "choose_model", "ring_leave_one_out_costs",
-           "ring_specs"]
+__all__ = ["COMPONENT_GRID", "GROUP_SIZES", "KINDS", "choose_group_size", "choose_model", "choose_timing",
+           "ring_leave_one_out_costs", "ring_specs"]

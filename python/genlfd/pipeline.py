@@ -137,7 +137,7 @@ def image_candidates(tr, detector: str = "sift", rule: str = "tolerance"):
 def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, n_components: Optional[int] = None,
           n_relevant: Union[int, str, None] = None, seed: int = 0, detector: str = "sift", rule: str = "tolerance",
           hand: Optional[bool] = None, drop_inconsistent: bool = True,
-          min_group_size: Optional[int] = None) -> tuple:
+          min_group_size: Optional[int] = None, timing: Optional[str] = None) -> tuple:
     """Train a task model on the training demonstrations of a folder.
 
     Parameters
@@ -168,6 +168,11 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
         (default): 2 (a lone keypoint is fragile in a new image), or 1 when the relevant frames
         chosen among all groups beat those among groups of two or more by more than one standard
         error on the held-out demonstrations, or when no group has two members.
+    timing : {"as-regressed", "constant-speed"}, optional
+        How the reproduced path is timed (``genlfd::Timing``). None (default): chosen leave-one-out
+        (:func:`genlfd.model_choice.choose_timing`; constant speed only when it brings the held-out
+        demonstrations closer by more than one standard error, never for demonstrations that hold
+        still).
     drop_inconsistent : bool, default True
         Image frames: leave out training demonstrations whose image and path disagree
         (:func:`genlfd.check_consistency` over all the folder's demonstrations, needs >= 3).
@@ -276,8 +281,14 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
     fitted = _fit(model, demos, n_components, seed, yaw_order)
     if model == "ring":  # which frames the ring model itself found orientation-less (GENLFD.md 5)
         summary["olf_flags"] = {s.name: bool(f) for s, f in zip(specs, fitted.olf_flags_)}
+    # Judged leave-one-out: the timing, then the obstacles, on the same held-out reproductions.
+    held = _held_out(model, paths, poses, specs, n_components, seed, "as-regressed") if len(tr) >= 3 else None
+    choices["timing"] = _choose_timing(paths, held, timing)
+    if held is not None and choices["timing"]["value"] != "as-regressed":
+        held = [np.column_stack([h[:, 0], _genlfd.timing.retime_constant_speed(np.ascontiguousarray(h[:, 1:]), h[:, 0])])
+                for h in held]
     obstacles = []
-    if len(tr) >= 3:  # judged leave-one-out
+    if len(tr) >= 3:
         if frames == "known":
             others = [FrameSpec(n, "known") for n in tr.known_frames if n not in {s.name for s in specs}]
             candidates = [(o, (0.0, 0.0), np.array([np.asarray(tr.known_frames[o.name][m], float)[[0, 1, 3]]
@@ -297,8 +308,7 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
                 candidates.append((FrameSpec(f"g{g}", "group", group=g), centre, groups.lead_poses([g])[:, 0],
                                    _top(heights, groups.members[g]),
                                    float(np.linalg.norm(offsets - centre, axis=1).max())))
-        obstacles, summary["obstacle_choice"], detours = _find_obstacles(model, paths, poses, specs, n_components,
-                                                                         seed, candidates)
+        obstacles, summary["obstacle_choice"], detours = _find_obstacles(paths, poses, specs, held, candidates)
         if detours:
             # The keep-outs explain the detours, so the model learns the paths without them and
             # the keep-outs alone bend its path, only where an obstacle stands in the way
@@ -311,7 +321,8 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
     summary["obstacles"] = [o.to_dict() for o in obstacles]
     xyz = np.concatenate([p[:, 1:4] for p in paths])
     task_model = TaskModel(fitted, specs, frames, image, name=ds.name, yaw_order=yaw_order,
-                           workspace=(xyz.min(axis=0), xyz.max(axis=0)), obstacles=obstacles)
+                           workspace=(xyz.min(axis=0), xyz.max(axis=0)), obstacles=obstacles,
+                           timing=choices["timing"]["value"])
     summary["orientation_less"] = {s.name: not s.oriented for s in specs}
     summary["anchors_m"] = {s.name: [float(v) for v in s.anchor] for s in specs if not s.oriented}
     d = []
@@ -323,7 +334,36 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
     return task_model, summary
 
 
-def _find_obstacles(kind: str, paths, poses, specs, n_components: int, seed: int, candidates) -> tuple:
+def _held_out(kind: str, paths, poses, specs, n_components: int, seed: int, timing: str) -> list:
+    """Per demonstration, its reproduction (T, 5: t, x, y, z, g) by the model fitted on the
+    others, timed as ``timing``. Positions only: frames given by pose (no localiser), and no yaw,
+    whose rotated axes couple into x-y through the covariances (held out, 0.09-0.12 m off with the
+    yaw against 0.01-0.07 m without, measured on the obstacle task)."""
+    given = [FrameSpec(s.name, "known", s.oriented, -1, s.anchor) for s in specs]
+    held = []
+    for m in range(len(paths)):
+        rest = [i for i in range(len(paths)) if i != m]
+        fitted = _fit(kind, _demonstrations([paths[i] for i in rest], poses[rest], specs), n_components, seed)
+        held.append(regress(TaskModel(fitted, given, "known", timing=timing), poses[m]))
+    return held
+
+
+def _choose_timing(paths, held_out, timing: Optional[str]) -> dict:
+    """:func:`genlfd.model_choice.choose_timing` unless ``timing`` is given."""
+    from genlfd.model_choice import choose_timing
+    from genlfd.task_model import TIMINGS
+
+    if timing is not None:
+        if timing not in TIMINGS:
+            raise InvalidInput(f"timing must be one of {TIMINGS} or None (chosen), got {timing!r}")
+        return {"value": timing, "by": "option", "why": f"--timing {timing}"}
+    if held_out is None:
+        return {"value": TIMINGS[0], "by": "default", "why": f"{len(paths)} training demonstrations: too few to "
+                "hold one out"}
+    return choose_timing(np.stack(paths), held_out)
+
+
+def _find_obstacles(paths, poses, specs, held_out, candidates) -> tuple:
     """The candidates the demonstrations kept out of (``genlfd::judge_keep_out``): each
     demonstration is reproduced by the model fitted without it, and a candidate whose circle two
     of those held-out paths enter, wider than the object's own keypoints, and whose keep-out does
@@ -331,6 +371,7 @@ def _find_obstacles(kind: str, paths, poses, specs, n_components: int, seed: int
     candidate that stood beside every path is kept out like such an obstacle where the teacher's
     way round it would meet it (``genlfd::clearance_like``; ``like`` in its table row).
 
+    ``held_out``: the held-out reproductions (:func:`_held_out`, timed as the model is).
     ``candidates``: (FrameSpec, centre in the lead frame, lead poses (M, 3) with NaN rows where it is
     not seen, top, extent: how far its keypoints reach from the centre) each. Returns
     (obstacles, a table of every candidate's evidence for the summary, the detours to look for:
@@ -338,15 +379,7 @@ def _find_obstacles(kind: str, paths, poses, specs, n_components: int, seed: int
     if not candidates:
         return [], [], []
     K = _genlfd.keep_out
-    # The held-out reproductions need positions only: frames given by pose (no localiser), and no
-    # yaw, whose rotated axes couple into x-y through the covariances (held out, 0.09-0.12 m off
-    # with the yaw against 0.01-0.07 m without, measured on the obstacle task).
-    given = [FrameSpec(s.name, "known", s.oriented, -1, s.anchor) for s in specs]
-    held = []
-    for m in range(len(paths)):
-        rest = [i for i in range(len(paths)) if i != m]
-        fitted = _fit(kind, _demonstrations([paths[i] for i in rest], poses[rest], specs), n_components, seed)
-        held.append(regress(TaskModel(fitted, given, "known"), poses[m])[:, 1:4])
+    held = [np.ascontiguousarray(h[:, 1:4]) for h in held_out]
     demos = [np.ascontiguousarray(p[:, 1:4]) for p in paths]
     judged, table, detours = [], [], []
     for spec, centre, leads, top, extent in candidates:
@@ -403,7 +436,7 @@ def _without_detours(paths, detours) -> list:
         if n:
             moved.add(m)
     for m in moved:
-        out[m][:, 1:] = _genlfd.keep_out.retime_reshaped(np.ascontiguousarray(paths[m][:, 1:4], float),
+        out[m][:, 1:] = _genlfd.timing.retime_reshaped(np.ascontiguousarray(paths[m][:, 1:4], float),
                                                              np.ascontiguousarray(out[m][:, 1:]))
     return out, sorted(moved)
 

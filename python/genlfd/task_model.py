@@ -29,6 +29,7 @@ VERSION = _genlfd.vision.TASK_MODEL_VERSION
 SOURCES = ("known", "image")
 KINDS = ("tpgmm", "ring")
 YAW_FUSIONS = ("apart", "with-position")
+TIMINGS = tuple(_genlfd.timing.TIMINGS)  # ("as-regressed", "constant-speed"): genlfd::Timing
 
 
 class TaskModel:
@@ -57,11 +58,15 @@ class TaskModel:
     yaw_fusion : {"apart", "with-position"}, default "apart"
         How the yaw is fused over the frames (``genlfd::YawFusion``): apart from the position, or
         in one product with it, as files written before the choice existed reproduce.
+    timing : {"as-regressed", "constant-speed"}, default "as-regressed"
+        How the regressed path is timed (``genlfd::Timing``): at the regression's times, or
+        re-timed to move at constant speed, as the demonstrations' teacher did; ``train`` chooses
+        it (:func:`genlfd.model_choice.choose_timing`).
     """
 
     def __init__(self, model, frames: Sequence[FrameSpec], source: str, image: Optional[ImageFrames] = None,
                  info: Optional[dict] = None, name: str = "", yaw_order: int = 0, workspace=None,
-                 obstacles: Sequence[Obstacle] = (), yaw_fusion: str = "apart"):
+                 obstacles: Sequence[Obstacle] = (), yaw_fusion: str = "apart", timing: str = "as-regressed"):
         if source not in SOURCES:
             raise InvalidInput(f"source must be one of {SOURCES}, got {source!r}")
         if source == "image" and image is None:
@@ -70,6 +75,8 @@ class TaskModel:
             raise InvalidInput(f"yaw_order must be a non-negative integer, got {yaw_order!r}")
         if yaw_fusion not in YAW_FUSIONS:
             raise InvalidInput(f"yaw_fusion must be one of {YAW_FUSIONS}, got {yaw_fusion!r}")
+        if timing not in TIMINGS:
+            raise InvalidInput(f"timing must be one of {TIMINGS}, got {timing!r}")
         if int(model.n_frames_) != len(frames):
             raise InvalidInput(f"the model has {model.n_frames_} frames but {len(frames)} frame specifications")
         self.model = model
@@ -82,6 +89,7 @@ class TaskModel:
         self.workspace = None if workspace is None else tuple(np.asarray(v, float).reshape(3) for v in workspace)
         self.obstacles = list(obstacles)
         self.yaw_fusion = yaw_fusion
+        self.timing = timing
         self._core = None
 
     @property
@@ -97,7 +105,7 @@ class TaskModel:
         workspace = _genlfd.vision.Workspace(*self.workspace) if self.workspace is not None else None
         return _genlfd.vision.TaskModel(self.model.core_, [f.to_core() for f in self.frames], self.yaw_order, image,
                                         self.name, _info_json(self.info), workspace,
-                                        [o.to_core() for o in self.obstacles], self.yaw_fusion)
+                                        [o.to_core() for o in self.obstacles], self.yaw_fusion, self.timing)
 
     @property
     def kind(self) -> str:
@@ -171,7 +179,7 @@ class TaskModel:
         workspace = (core.workspace.lo, core.workspace.hi) if core.workspace is not None else None
         out = cls(model, [FrameSpec.from_core(f) for f in core.frames], "image" if image is not None else "known",
                   image, json.loads(core.info_json), core.name, core.yaw_order, workspace,
-                  [Obstacle.from_core(o) for o in core.obstacles], core.yaw_fusion)
+                  [Obstacle.from_core(o) for o in core.obstacles], core.yaw_fusion, core.timing)
         out._core = core
         return out
 

@@ -278,6 +278,45 @@ TEST_CASE("a yaw fused apart does not move the position; files keep the fusion, 
   CHECK(to_string(YawFusion::WithPosition) == "with-position");
 }
 
+TEST_CASE("a model timed at constant speed moves at constant speed, files keep the timing, older ones regress it") {
+  const TaskModel plain = known_model();
+  const TaskModel timed(plain.model(), plain.frames(), 0, std::nullopt, "two-frame", "{}", std::nullopt, {},
+                        YawFusion::Apart, Timing::ConstantSpeed);
+  const std::map<std::string, Eigen::Vector3d> scene{{"start", {0.02, -0.01, 0.3}}, {"goal", {1.0, 0.05, -0.2}}};
+  const TaskPath a = plain.reproduce(plain.given(scene)), c = timed.reproduce(timed.given(scene));
+  // Independently of retime_constant_speed: every 3-D step of the timed path is as long as the
+  // next (the regressed one's are not), the ends and the times are the regressed path's.
+  auto steps = [](const Eigen::MatrixXd& v) {
+    Eigen::VectorXd s(v.rows() - 1);
+    for (Eigen::Index i = 0; i + 1 < v.rows(); ++i) s(i) = (v.row(i + 1).segment(1, 3) - v.row(i).segment(1, 3)).norm();
+    return s;
+  };
+  const Eigen::VectorXd sa = steps(a.values), sc = steps(c.values);
+  CHECK(sa.maxCoeff() - sa.minCoeff() > 0.2 * sa.mean());
+  // Read linearly between samples, a step on a bend is its chord: equal within the bend's sag.
+  CHECK(sc.maxCoeff() - sc.minCoeff() < 0.02 * sc.mean());
+  CHECK(c.values.col(0) == a.values.col(0));
+  CHECK(c.values.row(0) == a.values.row(0));
+  CHECK(c.values.bottomRows(1).isApprox(a.values.bottomRows(1), 1e-12));
+  CHECK(c.values.leftCols(5).isApprox(
+      (Eigen::MatrixXd(a.values.rows(), 5) << a.values.col(0),
+       retime_constant_speed(a.values.middleCols(1, 4), a.values.col(0))).finished(), 1e-12));
+  CHECK(c.covariances.rows() == a.covariances.rows());
+  // Times that do not ascend are left as regressed.
+  Eigen::RowVectorXd two(2);
+  two << 1.0, 0.5;
+  CHECK(timed.reproduce(timed.given(scene), two).values == plain.reproduce(plain.given(scene), two).values);
+  const TaskModel back = TaskModel::from_bytes(timed.to_bytes());
+  CHECK(back.timing() == Timing::ConstantSpeed);
+  CHECK(back.reproduce(back.given(scene)).values == c.values);
+  auto [header, arrays] = split(timed.to_bytes());
+  CHECK(header["timing"] == "constant-speed");
+  header.erase("timing");
+  CHECK(TaskModel::from_bytes(join(header, arrays)).timing() == Timing::AsRegressed);
+  header["timing"] = "fast";
+  CHECK_THROWS_WITH(TaskModel::from_bytes(join(header, arrays)), Contains("timing"));
+}
+
 TEST_CASE("task model file: round trip byte for byte; truncation, edits and newer versions refused by name") {
   const TaskModel tm = known_model();
   const fs::path dir = fs::temp_directory_path() / ("genlfd-task-model-" + std::to_string(::getpid()));

@@ -24,7 +24,7 @@ import pytest
 from genlfd.errors import InvalidInput
 from genlfd.frame_spec import FrameSpec
 from genlfd.held_out import one_standard_error
-from genlfd.model_choice import COMPONENT_GRID, ring_leave_one_out_costs, ring_specs
+from genlfd.model_choice import COMPONENT_GRID, choose_timing, ring_leave_one_out_costs, ring_specs
 from genlfd.pipeline import train
 
 T = 100
@@ -279,3 +279,53 @@ def test_an_unjudged_lead_set_ends_the_group_size_choice():
     _, leads, choice = _choose_group_size(_Candidates(2), _Groups([3, 1]), None, None, judge, "f")
     assert judged == [1] and [s.name for s in leads] == ["g0"]
     assert (choice["value"], choice["by"]) == (2, "default") and "not judged" in choice["why"]
+
+
+def _carry(rng, profile: str, n: int = 100):
+    """A pick (down 0.1 m and up again where the path starts), then a carry of random length
+    (0.05-0.5 m) in x-y; sampled at ``n`` times with the teacher's speed profile: "constant" (every
+    step as long), "ease" (slow at both ends, the same profile in every demonstration)."""
+    start, length = rng.uniform(-0.1, 0.1, 2), rng.uniform(0.05, 0.5)
+    way = np.array([[*start, 0.2], [*start, 0.1], [*start, 0.2], [start[0] + length, start[1], 0.2]])
+    s = np.r_[0, np.cumsum(np.linalg.norm(np.diff(way, axis=0), axis=1))]
+    f = np.linspace(0, 1, n)
+    u = s[-1] * (f if profile == "constant" else 0.5 - 0.5 * np.cos(np.pi * f))
+    xyz = np.column_stack([np.interp(u, s, way[:, j]) for j in range(3)])
+    return np.column_stack([np.linspace(0.02, 2.0, n), xyz, (u >= s[1]).astype(float)]), way, s
+
+
+def test_timing_is_constant_speed_where_the_teacher_moved_so_and_as_regressed_where_not():
+    """Held-out reproductions with each demonstration's own shape, timed as TP-GMR at equal t
+    would time it (every sample at the mean share of time the demonstrations gave the pick, 0.4,
+    instead of its own): re-timed at constant speed they are the demonstrations again, by
+    construction, so constant speed wins. Where the teacher eased in and out, the held-out paths
+    are the demonstrations themselves plus noise, and constant speed would only move them off."""
+    rng = np.random.default_rng(3)
+    paths, held = [], []
+    for _ in range(6):
+        path, way, s = _carry(rng, "constant")
+        paths.append(path)
+        # the same shape, the pick given 0.4 of the time: piecewise-linear in time at the corners
+        f = np.linspace(0, 1, len(path))
+        u = np.where(f < 0.4, f / 0.4 * s[2], s[2] + (f - 0.4) / 0.6 * (s[-1] - s[2]))
+        held.append(np.column_stack([path[:, 0], *[np.interp(u, s, way[:, j]) for j in range(3)], path[:, 4]]))
+    c = choose_timing(np.stack(paths), held)
+    assert c["value"] == "constant-speed" and c["by"] == "leave-one-out"
+    regressed, constant = (next(r for r in c["table"] if r["timing"] == t) for t in ("as-regressed", "constant-speed"))
+    assert constant["loo_cost_m"] < 1e-3 < regressed["loo_cost_m"]
+    paths = [_carry(rng, "ease")[0] for _ in range(6)]
+    held = [p + np.column_stack([np.zeros(len(p)), rng.normal(0, 0.001, (len(p), 3)), np.zeros(len(p))]) for p in paths]
+    c = choose_timing(np.stack(paths), held)
+    assert c["value"] == "as-regressed" and c["by"] == "leave-one-out"
+    regressed, constant = (next(r for r in c["table"] if r["timing"] == t) for t in ("as-regressed", "constant-speed"))
+    assert regressed["loo_cost_m"] < 2e-3 < constant["loo_cost_m"]
+
+
+def test_demonstrations_that_hold_still_keep_the_regressions_timing_and_say_why():
+    rng = np.random.default_rng(4)
+    paths = [_carry(rng, "constant")[0] for _ in range(4)]
+    paths[2][40:44, 1:4] = paths[2][40, 1:4]  # the teacher held still for three steps
+    c = choose_timing(np.stack(paths), paths)
+    assert c == {"value": "as-regressed", "by": "default", "why": c["why"]} and "hold still (3 steps)" in c["why"]
+    with pytest.raises(InvalidInput, match="one held-out reproduction per demonstration"):
+        choose_timing(np.stack(paths), paths[:3])

@@ -322,5 +322,5 @@ def test_a_straightened_detour_is_timed_as_the_teacher_times_the_straight_path()
         straight, moved = _genlfd.keep_out.straighten_detour(xyz, (o.x, o.y), SAFE_DISTANCE, OBSTACLE[2])
         assert moved > 0
         assert grasp_index(detour) <= free - 2
-        retimed = _genlfd.keep_out.retime_reshaped(xyz, np.column_stack([straight, detour[:, 4]]))
+        retimed = _genlfd.timing.retime_reshaped(xyz, np.column_stack([straight, detour[:, 4]]))
         assert abs(grasp_index(np.column_stack([detour[:, 0], retimed])) - free) <= 1

@@ -65,7 +65,10 @@ def test_cubeinbox3OFOF_finds_the_tray_in_demonstration_6_through_its_floor(tmp_
 
     folder = tmp_path / "cubeinbox3OFOF"
     shutil.copytree(DATA / "cubeinbox3OFOF", folder)
-    tm, _ = train(folder)
+    tm, summary = train(folder)
+    # The teacher moved at constant speed and left the cube after 48-78 of 200 samples: the
+    # held-out demonstrations ask for the path re-timed at constant speed (genlfd::Timing).
+    assert summary["choices"]["timing"]["value"] == tm.timing == "constant-speed"
     groups = tm.image.groups
     tray = [s.group for s in tm.frames if s.kind == "group" and np.ptp(groups.heights_m[groups.members[s.group]]) > 0.015]
     assert tray, "a relevant frame is the tray, with members at two heights"
@@ -75,10 +78,12 @@ def test_cubeinbox3OFOF_finds_the_tray_in_demonstration_6_through_its_floor(tmp_
     tm.save(tmp_path / "m.model")
     loaded = TaskModel.load(tmp_path / "m.model")
     np.testing.assert_array_equal(loaded.image.groups.heights_m, groups.heights_m)
+    assert loaded.timing == "constant-speed"
     again, found_again = reproduce(loaded, image=image)
     np.testing.assert_array_equal(again, path)
     np.testing.assert_array_equal(found_again.poses, found.poses)
     truth = np.asarray(ds.paths[ds.position_of(6)], float)[:, [ds.columns.index("x"), ds.columns.index("y")]]
-    # d_total at equal t against the demonstration (the thesis reached 12.4 mm): a tray found in
-    # the wrong place would put the path's end centimetres off
-    assert np.mean(np.linalg.norm(path[:, 1:3] - truth, axis=1)) < 0.020
+    # d_total at equal t against the demonstration, at most the thesis's 12.4 mm (Table 3.3): a
+    # tray found in the wrong place would put the path's end centimetres off; as regressed
+    # (before the timing was chosen) it was 12.8 mm
+    assert np.mean(np.linalg.norm(path[:, 1:3] - truth, axis=1)) <= 0.0124

@@ -28,6 +28,8 @@
 #include <cmath>
 #include <vector>
 
+#include "genlfd/timing.hpp"  // retime_reshaped(), which every keep-out edit is followed by
+
 namespace genlfd {
 
 /// A circle fixed to an object's frame.
@@ -90,38 +92,6 @@ int keep_out(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& centre, dou
 /// @throws InvalidInput for an empty or non-finite path, or a negative or non-finite radius
 int straighten_detour(Eigen::Ref<Eigen::MatrixXd> xyz, const Eigen::Vector2d& centre, double radius,
                       double top = INFINITY);
-
-/// A path whose x-y a straightening or a keep-out reshaped, timed as its teacher would have
-/// timed the new shape.
-///
-/// straighten_detour() and keep_out() move samples along a new way and keep their times, so the
-/// new stretch takes as long as the old one did and the rest of the path stays where it was in
-/// time. A teacher moving at constant speed reaches the grasp 2-6 samples earlier in a
-/// demonstration with a detour than in the same scene without one: straightened but not
-/// re-timed, such demonstrations made TP-GMR mix the approach of some with the grasp of others,
-/// and the obstacle model turned more sharply than the obstacle-free model in 9 of 51 scenes with
-/// the obstacle beside the path (workcell, seed 1). Kept out but not re-timed, a reproduction
-/// runs the longer way round in the samples of the straight stretch, faster than anywhere else,
-/// and lags the teacher, who grasps earlier there.
-///
-/// Each step between samples keeps its share of the path's speed: a step that moved takes time
-/// in proportion to its new x-y length over its old one (both edits move x-y only; a step that
-/// moved in z alone keeps its share), all moving steps scaled alike so that the path ends when it
-/// did; a step that did not move (a hold, as where the gripper closes) keeps its duration. The
-/// path is then read at the original times, linearly between its samples. Measured on the
-/// workcell's obstacle teacher (20 scenes with the obstacle in the way, against its path in the
-/// same scene without the obstacle, at equal t): the grasp 4.2 samples early straightened, 0.3
-/// re-timed; x-y 6.0 -> 7.0 mm, z 20.5 -> 16.0 mm (the detour climbs to its carrying height
-/// sooner, which no re-timing undoes). Shares by 3-D length: 1.5 samples early, 8.7 mm, 15.8 mm.
-/// @param before (T, 3) x, y, z before the edit
-/// @param after (T, D), D >= 3: x, y, z after it, then any other columns (gripper, the yaw's
-///        cos and sin, covariances), read at the new times alike; no time column
-/// @param t (T) ascending sample times; empty: evenly spaced
-/// @returns (T, D) @p after re-timed; @p after itself when no step changed its length
-/// @throws InvalidInput if the shapes disagree, T < 2, a value is not finite or @p t does not ascend
-Eigen::MatrixXd retime_reshaped(const Eigen::Ref<const Eigen::MatrixXd>& before,
-                                const Eigen::Ref<const Eigen::MatrixXd>& after,
-                                const Eigen::Ref<const Eigen::VectorXd>& t = Eigen::VectorXd());
 
 /// The leave-one-out case for one candidate object.
 struct KeepOutEvidence {

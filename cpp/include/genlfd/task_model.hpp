@@ -156,9 +156,11 @@ public:
   ///        (none: no such check, as in files written before it existed)
   /// @param obstacles objects every reproduction keeps out of (none in files written before them)
   /// @param yaw_fusion how the yaw is fused over the frames (no effect without a yaw)
+  /// @param timing how reproduce() times the regressed path (timing.hpp)
   TaskModel(TaskGMM model, std::vector<FrameSpec> frames, int yaw_order, std::optional<ImageFrameSet> image,
             std::string name = "", std::string info_json = "{}", std::optional<Workspace> workspace = std::nullopt,
-            std::vector<Obstacle> obstacles = {}, YawFusion yaw_fusion = YawFusion::Apart);
+            std::vector<Obstacle> obstacles = {}, YawFusion yaw_fusion = YawFusion::Apart,
+            Timing timing = Timing::AsRegressed);
 
   /// @throws ModelFormatError naming the file and what is wrong (missing, truncated, edited,
   ///         newer version, inconsistent parts); InvalidInput for a folder or a FIFO
@@ -179,7 +181,10 @@ public:
 
   /// The TP-GMR path on the training time grid, or at times @p t (inside the trained range), kept
   /// out of every obstacle found (keep_out(): a stretch entering a circle taken round it) and then
-  /// re-timed so the way round takes the time it takes at the path's speed (retime_reshaped()).
+  /// re-timed so the way round takes the time it takes at the path's speed (retime_reshaped()),
+  /// or, for a model timed at constant speed, so the whole path moves at constant speed
+  /// (retime_constant_speed(); it then also times the way round). Times that do not ascend are
+  /// not re-timed.
   /// @throws InvalidInput for times outside the trained range, a wrong number of frames, or a
   ///         path beyond the workspace's reach margin (naming the sample and the box)
   TaskPath reproduce(const LocatedFrames& frames) const;
@@ -199,6 +204,7 @@ public:
   std::vector<std::string> frame_names() const;
   int yaw_order() const { return yaw_order_; }
   YawFusion yaw_fusion() const { return yaw_fusion_; }
+  Timing timing() const { return timing_; }
   bool image_frames() const { return image_.has_value(); }
   const std::optional<ImageFrameSet>& image() const { return image_; }
   const Camera& camera() const;  ///< @throws InvalidInput for a known-frame model
@@ -220,6 +226,7 @@ private:
   std::vector<FrameSpec> frames_;
   int yaw_order_ = 0;
   YawFusion yaw_fusion_ = YawFusion::Apart;
+  Timing timing_ = Timing::AsRegressed;
   std::optional<ImageFrameSet> image_;
   std::string name_;
   std::string info_json_;

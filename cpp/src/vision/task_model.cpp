@@ -106,11 +106,12 @@ YawFusion yaw_fusion_from_string(const std::string& s) {
 
 TaskModel::TaskModel(TaskGMM model, std::vector<FrameSpec> frames, int yaw_order, std::optional<ImageFrameSet> image,
                      std::string name, std::string info_json, std::optional<Workspace> workspace,
-                     std::vector<Obstacle> obstacles, YawFusion yaw_fusion)
+                     std::vector<Obstacle> obstacles, YawFusion yaw_fusion, Timing timing)
     : model_(std::move(model)),
       frames_(std::move(frames)),
       yaw_order_(yaw_order),
       yaw_fusion_(yaw_fusion),
+      timing_(timing),
       image_(std::move(image)),
       name_(std::move(name)),
       info_json_(std::move(info_json)),
@@ -430,22 +431,25 @@ TaskPath TaskModel::reproduce(const LocatedFrames& frames, const Eigen::RowVecto
     for (Eigen::Index i = 0; i < t.size(); ++i) out.values(i, 5) = std::atan2(r.means(5, i), r.means(4, i)) / yaw_order_;
   const Eigen::MatrixXd straight = out.values.middleCols(1, 3);
   const bool ascending = (t.tail(t.size() - 1).array() > t.head(t.size() - 1).array()).all();
-  if (keep_out_obstacles(out.values, frames.obstacles) && t.size() >= 2 && ascending) {
-    // The way round in the time the teacher would take (retime_reshaped()): outputs, the yaw's
-    // (cos, sin) and the covariances read at the new times alike.
+  const bool kept_out = keep_out_obstacles(out.values, frames.obstacles) > 0;
+  if ((kept_out || timing_ == Timing::ConstantSpeed) && t.size() >= 2 && ascending) {
+    // The way round in the time the teacher would take (retime_reshaped()), or the whole path at
+    // the demonstrations' constant speed (retime_constant_speed()): outputs, the yaw's (cos, sin)
+    // and the covariances read at the new times alike.
     const Eigen::Index O = r.covariances.rows(), Y = yaw_order_ ? 2 : 0;
     Eigen::MatrixXd cols(t.size(), 4 + Y + O);
     cols.leftCols(4) = out.values.middleCols(1, 4);
     if (Y) cols.middleCols(4, 2) = r.means.middleRows(4, 2).transpose();
     cols.rightCols(O) = r.covariances.transpose();
-    cols = retime_reshaped(straight, cols, t.transpose());
+    cols = timing_ == Timing::ConstantSpeed ? retime_constant_speed(cols, t.transpose())
+                                            : retime_reshaped(straight, cols, t.transpose());
     out.values.middleCols(1, 4) = cols.leftCols(4);
     if (Y)
       for (Eigen::Index i = 0; i < t.size(); ++i) out.values(i, 5) = std::atan2(cols(i, 5), cols(i, 4)) / yaw_order_;
     r.covariances = cols.rightCols(O).transpose();
     // Read between samples on the arc, a sample sits up to the arc's sag inside the circle (d^2 /
     // 8 r: 0.04 mm for 6 mm steps round 13 cm): back onto it, so the learnt distance holds exactly.
-    for (size_t k = 0; k < obstacles_.size(); ++k) {
+    for (size_t k = 0; kept_out && k < obstacles_.size(); ++k) {
       const Eigen::Vector3d lead = frames.obstacles.row(static_cast<Eigen::Index>(k)).transpose();
       if (!lead.allFinite()) continue;
       const KeepOut& ko = obstacles_[k].keep_out;

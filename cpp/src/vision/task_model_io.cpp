@@ -364,6 +364,7 @@ std::string TaskModel::to_bytes() const {
   doc["columns"] = columns();
   doc["yaw_order"] = yaw_order_;
   doc["yaw_fusion"] = to_string(yaw_fusion_);
+  doc["timing"] = to_string(timing_);
   json frames = json::array();
   for (const auto& f : frames_) {
     json jf = {{"name", f.name}, {"kind", to_string(f.kind)}, {"oriented", f.oriented},
@@ -506,10 +507,18 @@ TaskModel TaskModel::from_bytes(const std::string& bytes, const std::string& sou
     if (f != "apart" && f != "with-position") r.fail("yaw_fusion", "expected \"apart\" or \"with-position\", got \"" + f + "\"");
     yaw_fusion = yaw_fusion_from_string(f);
   }
+  // Optional: files written before it reproduce at the regression's times, as they did.
+  Timing timing = Timing::AsRegressed;
+  if (doc.contains("timing")) {
+    const std::string f = r.string(doc["timing"], "timing");
+    if (f != "as-regressed" && f != "constant-speed")
+      r.fail("timing", "expected \"as-regressed\" or \"constant-speed\", got \"" + f + "\"");
+    timing = timing_from_string(f);
+  }
   try {
     return TaskModel(std::move(model), std::move(specs), yaw_order, std::move(image),
                      r.string(r.key(doc, "top level", "name"), "name"), training.dump(), std::move(workspace),
-                     std::move(obstacles), yaw_fusion);
+                     std::move(obstacles), yaw_fusion, timing);
   } catch (const InvalidInput& e) {
     throw ModelFormatError(source + ": " + e.what());
   }

@@ -5,10 +5,11 @@ fresh process (import and all), two ways taking turns so that a load change on a
 hits both alike:
 
 * ``fixed``: the settings the choices replace, given as options (``--model tpgmm --components 10
-  --min-group-size 2 --n-relevant auto``: the defaults of the ``genlfd train`` before the
-  choices), or ``--baseline-source DIR``'s own ``genlfd train`` with no options (e.g. the
+  --min-group-size 2 --n-relevant auto --timing as-regressed``: the defaults of the ``genlfd
+  train`` before the choices), or ``--baseline-source DIR``'s own ``genlfd train`` with no options (e.g. the
   main branch's python/ folder, to time the command as it was);
-* ``auto``: no options; the group size, relevant frames, model kind and K are chosen leave-one-out.
+* ``auto``: no options; the group size, relevant frames, model kind, K and the timing are chosen
+  leave-one-out.
 
 Per task: the median wall time of each, their ratio, and ``genlfd validate``'s d_total on the
 folder's validation demonstration (demo 6) for both models. Target: auto <= 3 x fixed.
@@ -27,7 +28,8 @@ from pathlib import Path
 import numpy as np
 
 DESCRIPTION = "genlfd train with its settings chosen leave-one-out against fixed settings (time, demo 6 d_total)"
-FIXED = ["--model", "tpgmm", "--components", "10", "--min-group-size", "2", "--n-relevant", "auto"]
+FIXED = ["--model", "tpgmm", "--components", "10", "--min-group-size", "2", "--n-relevant", "auto", "--timing",
+         "as-regressed"]
 TARGET_RATIO = 3.0
 
 

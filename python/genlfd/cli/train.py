@@ -39,6 +39,9 @@ def register(subparsers) -> None:
     p.add_argument("--min-group-size", type=int, default=None,
                    help="image frames: smallest redundant-frame group whose lead may be relevant (default: 2, or 1 "
                    "when single keypoints do better on held-out demonstrations by more than one standard error)")
+    p.add_argument("--timing", choices=("as-regressed", "constant-speed"), default=None,
+                   help="how the reproduced path is timed (default: constant speed when that brings held-out "
+                   "demonstrations closer by more than one standard error, never for demonstrations that hold still)")
     p.add_argument("--keep-inconsistent", action="store_true",
                    help="image frames: train on every training demonstration, even one whose image and path disagree")
     p.add_argument("--json", action="store_true", help="print one JSON object as the last line")
@@ -123,21 +126,21 @@ def print_summary(s: dict) -> None:
     print(f"wrote {s['model_file']}")
 
 
-NAMES = {"min_group_size": "smallest group", "n_components": "components K", "model": "model"}
+NAMES = {"min_group_size": "smallest group", "n_components": "components K", "model": "model", "timing": "timing"}
 
 
 def print_choices(choices: dict) -> None:
     """What was chosen for each setting the user did not give, and why (the held-out errors)."""
-    for key in ("min_group_size", "n_components", "model"):
+    for key in ("min_group_size", "n_components", "model", "timing"):
         c = choices.get(key)
         if c is None:
             continue
         print(f"{NAMES[key]}: {c['value']} ({c['by']}: {c['why']})")
         rows = c.get("table") or []
         if c["by"] == "leave-one-out" and rows:
-            label = "min group size" if key == "min_group_size" else "model, K"
+            label = {"min_group_size": "min group size", "timing": "timing"}.get(key, "model, K")
             print(format_table([label, "held-out error mm", "+- 1 s.e. mm"], [
-                [str(r["min_group_size"]) if key == "min_group_size" else
+                [str(r["min_group_size"]) if key == "min_group_size" else r["timing"] if key == "timing" else
                  f"{r['model']}{' (anchored ' + ', '.join(r['anchored']) + ')' if r.get('anchored') else ''}, "
                  f"{r['n_components']}",
                  "-" if r["loo_cost_m"] is None else f"{r['loo_cost_m'] * 1000:.1f}",
@@ -152,7 +155,8 @@ def main(args: argparse.Namespace) -> int:
     check_output(args.output)  # before the work: a bad name must not cost a training run
     task_model, summary = train(args.folder, frames=args.frames, model=args.model, n_components=args.components,
                                 n_relevant=k, seed=args.seed, detector=args.detector,
-                                drop_inconsistent=not args.keep_inconsistent, min_group_size=args.min_group_size)
+                                drop_inconsistent=not args.keep_inconsistent, min_group_size=args.min_group_size,
+                                timing=args.timing)
     task_model.save(args.output)
     summary["model_file"] = str(args.output)
     print_summary(summary)

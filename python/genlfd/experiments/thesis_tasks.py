@@ -102,7 +102,7 @@ def _scores(folder: Path, outlines: dict | None = None, **options) -> dict:
                                                                                                    outline)}
     row = result["rows"][0]
     out = {k: row[k] for k in ("d_total", "d_start", "d_end")}
-    out.update(frames=list(task_model.frame_names), leads=len(summary.get("leads", [])),
+    out.update(frames=list(task_model.frame_names), leads=len(summary.get("leads", [])), timing=task_model.timing,
                orientation_less=[k for k, v in summary.get("orientation_less", {}).items() if v],
                obstacles=[o["frame"] for o in summary.get("obstacles", [])], **summary.get("_crossing", {}))
     if row.get("not_found"):
