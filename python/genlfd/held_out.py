@@ -9,11 +9,53 @@ held-out demonstration).
 
 from __future__ import annotations
 
-from typing import Callable, Sequence
+import hashlib
+from dataclasses import dataclass, field
+from typing import Callable, Optional, Sequence
 
 import numpy as np
 
 from genlfd.errors import InvalidInput
+
+
+@dataclass(frozen=True)
+class Scoring:
+    """How a held-out reproduction is scored against the demonstration it left out: the mean x-y
+    distance at equal t, the reproduction first timed as ``timing`` (``genlfd::Timing``:
+    "as-regressed" or "constant-speed", :func:`genlfd.model_choice.choose_timing`), as the model
+    will time its path. ``train`` judges every choice under each timing its demonstrations allow.
+
+    ``cache``: a dict that keeps every candidate's held-out reproductions by content (the paths,
+    the frames, K, the seed), so a candidate judged under another timing is not fitted again."""
+
+    timing: str = "as-regressed"
+    cache: Optional[dict] = field(default=None, compare=False, repr=False)
+
+    def cost(self, means: np.ndarray, path: np.ndarray) -> float:
+        """``means`` (T, >= 3: x, y, z, ...) of a held-out reproduction at the times of ``path``
+        (T, >= 3: t, x, y, ...), the demonstration it left out; metres."""
+        from genlfd import _genlfd
+
+        xy = np.asarray(means, float)[:, :3]
+        if self.timing != "as-regressed":
+            xy = _genlfd.timing.retime_constant_speed(np.ascontiguousarray(xy), np.asarray(path, float)[:, 0])
+        return float(np.linalg.norm(xy[:, :2] - np.asarray(path, float)[:, 1:3], axis=1).mean())
+
+    def reproductions(self, compute: Callable[[], list], *key) -> list:
+        """``compute()`` (the held-out reproductions of a candidate named by ``key``), from the cache
+        when it was computed before."""
+        if self.cache is None:
+            return compute()
+        digest = hashlib.sha1()
+        for part in key:
+            digest.update(np.ascontiguousarray(part).tobytes() if isinstance(part, np.ndarray) else repr(part).encode())
+        name = digest.hexdigest()
+        if name not in self.cache:
+            self.cache[name] = compute()
+        return self.cache[name]
+
+
+AS_REGRESSED = Scoring()
 
 
 def one_standard_error(rows: Sequence[dict], simplicity: Callable[[dict], tuple]) -> dict:
@@ -54,4 +96,4 @@ def least_error(rows: Sequence[dict]) -> dict:
     return min(scored, key=lambda r: r["loo_cost_m"])
 
 
-__all__ = ["least_error", "one_standard_error"]
+__all__ = ["AS_REGRESSED", "Scoring", "least_error", "one_standard_error"]

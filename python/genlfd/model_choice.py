@@ -24,7 +24,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from genlfd.errors import GenlfdError, InvalidInput
-from genlfd.held_out import least_error, one_standard_error
+from genlfd.held_out import AS_REGRESSED, Scoring, least_error, one_standard_error
 
 KINDS = ("tpgmm", "ring")  # simplest first
 COMPONENT_GRID = (4, 6, 8, 10, 12)  # K tried; 8-12 measured alike on the ends (genlfd.fitting)
@@ -53,24 +53,30 @@ def ring_specs(specs: Sequence, anchored: Sequence[str] = ()) -> list:
 
 
 def ring_leave_one_out_costs(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
-                             seed: int, ring_rule: Optional[str] = None) -> np.ndarray:
+                             seed: int, ring_rule: Optional[str] = None, scoring: Scoring = AS_REGRESSED) -> np.ndarray:
     """Per held-out demonstration (M,), the mean x-y distance (metres) between it and its
     reproduction by a ring TP-GMM fitted on the others (frames from ``specs`` at ``lead_poses``
-    (M, P, 3)), rings included; ``ring_rule`` as :class:`genlfd.RingTPGMM` (None: its default)."""
+    (M, P, 3)), rings included; ``ring_rule`` as :class:`genlfd.RingTPGMM` (None: its default);
+    ``scoring`` as :func:`genlfd.orientation.leave_one_out_costs`."""
     import genlfd
     from genlfd.task_model import model_frames, model_layout
 
+    paths, lead_poses = np.asarray(paths, float), np.asarray(lead_poses, float)
     M = len(paths)
-    frames = [model_frames(specs, 0, lead_poses[m]) for m in range(M)]
-    costs = []
-    for held in range(M):
-        demos = [genlfd.Demonstration(np.ascontiguousarray(paths[m]), frames[m]) for m in range(M) if m != held]
+
+    def reproductions():
+        frames = [model_frames(specs, 0, lead_poses[m]) for m in range(M)]
         options = {} if ring_rule is None else {"ring_rule": ring_rule}
-        fitted = genlfd.RingTPGMM(n_components=n_components, random_state=seed, **options).fit(demos,
-                                                                                               model_layout(0))
-        means, _ = fitted.reproduce(frames[held], t=paths[held][:, 0])
-        costs.append(np.linalg.norm(np.asarray(means)[:, :2] - paths[held][:, 1:3], axis=1).mean())
-    return np.array(costs)
+        out = []
+        for held in range(M):
+            demos = [genlfd.Demonstration(np.ascontiguousarray(paths[m]), frames[m]) for m in range(M) if m != held]
+            fitted = genlfd.RingTPGMM(n_components=n_components, random_state=seed, **options).fit(demos,
+                                                                                                   model_layout(0))
+            out.append(np.asarray(fitted.reproduce(frames[held], t=paths[held][:, 0])[0]))
+        return out
+
+    held = scoring.reproductions(reproductions, "ring", ring_rule, paths, lead_poses, list(specs), n_components, seed)
+    return np.array([scoring.cost(r, p) for r, p in zip(held, paths)])
 
 
 def _row(kind: str, k: int, folds: Optional[np.ndarray], error: Optional[str] = None) -> dict:
@@ -81,7 +87,8 @@ def _row(kind: str, k: int, folds: Optional[np.ndarray], error: Optional[str] = 
 
 
 def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, seed: int = 0,
-                 kinds: Sequence[str] = KINDS, components: Sequence[int] = COMPONENT_GRID) -> tuple:
+                 kinds: Sequence[str] = KINDS, components: Sequence[int] = COMPONENT_GRID,
+                 scoring: Scoring = AS_REGRESSED) -> tuple:
     """K, then plain or ring TP-GMM, chosen leave-one-out on the relevant frames.
 
     K is judged on the plain TP-GMM over ``components`` (the least held-out error, not the
@@ -106,6 +113,8 @@ def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, see
         The model kinds to choose from (one: only K is chosen, on the plain model as above).
     components : sequence of int
         The K to try (one: only the kind is chosen).
+    scoring : Scoring
+        How the held-out reproductions are timed and scored (:class:`genlfd.held_out.Scoring`).
 
     Returns
     -------
@@ -131,8 +140,9 @@ def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, see
     def judged(kind: str, k: int, anchored: Sequence[str] = ()) -> dict:
         try:
             if kind == "tpgmm":
-                return _row(kind, k, leave_one_out_costs(paths, lead_poses, specs, k, seed))
-            row = _row(kind, k, ring_leave_one_out_costs(paths, lead_poses, ring_specs(specs, anchored), k, seed))
+                return _row(kind, k, leave_one_out_costs(paths, lead_poses, specs, k, seed, scoring))
+            row = _row(kind, k, ring_leave_one_out_costs(paths, lead_poses, ring_specs(specs, anchored), k, seed,
+                                                         scoring=scoring))
         except GenlfdError as e:  # e.g. too few samples for K components: that candidate is out
             row = _row(kind, k, None, f"{type(e).__name__}: {e}")
         if kind == "ring":
@@ -164,60 +174,78 @@ def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, see
     return best["model"], k_best, ring["anchored"], table
 
 
-def choose_timing(paths: np.ndarray, held_out: Sequence[np.ndarray]) -> dict:
+def still_steps(paths: Sequence[np.ndarray]) -> int:
+    """How many steps of the demonstrations (each (T, >= 4): t, x, y, z, ...) do not move: a
+    teacher's holds, which a path re-timed at constant speed would not keep."""
+    return sum(int((np.linalg.norm(np.diff(np.asarray(p, float)[:, 1:4], axis=0), axis=1) <= 1e-12).sum())
+               for p in paths)
+
+
+def choose_timing(paths: np.ndarray, held_out: dict) -> dict:
     """How the model's path is timed (``genlfd::Timing``): as regressed, or re-timed to constant
-    speed (``genlfd::retime_constant_speed``), the simplest within one standard error of the
-    other on the held-out demonstrations.
+    speed (``genlfd::retime_constant_speed``), together with the timing the other choices are
+    judged under; the simplest within one standard error of the best on the held-out
+    demonstrations.
 
     A teacher who moves at constant speed spends a share of the time on each part of the path
     that depends on the whole path's length (the original tool densifies every demonstration to
     200 steps of equal length: on thesis cubeinbox3OFOF the grasp is left at sample 48 to 78), so
     demonstrations at equal t are at different points of their way and TP-GMR mixes them. The
-    held-out reproductions (``held_out``, each demonstration's by the model fitted without it)
-    tell whether timing the regressed shape at constant speed brings it closer to the teacher.
-    Demonstrations that hold still (a step that does not move, as the workcell's teacher does
-    while the gripper closes) are not judged: re-timed at constant speed the path would not stop
-    there, so they keep the regression's timing.
+    held-out reproductions tell whether timing the regressed shape at constant speed brings it
+    closer to the teacher. The other choices (frames, K, model) are judged under each timing
+    (:class:`genlfd.held_out.Scoring`), since which frames explain the held-out demonstrations can
+    depend on it. Candidates, simplest first: the choices judged as regressed, reproduced as
+    regressed, then at constant speed; the choices judged at constant speed, reproduced so (not
+    as regressed: choices judged at one timing and reproduced at another won by chance, e.g. on
+    the slide task of tests/python/test_model_choice.py). Demonstrations that hold still (a step that does not move, as the workcell's
+    teacher does while the gripper closes: :func:`still_steps`) are not judged: re-timed at
+    constant speed the path would not stop there, so they keep the regression's timing.
 
     Parameters
     ----------
     paths : ndarray (M, T, >= 4)
         Columns t, x, y, z (then any).
-    held_out : sequence of ndarray (T, >= 4)
-        Per demonstration, its held-out reproduction (columns t, x, y, z, then any), at its times.
+    held_out : dict
+        {the timing the choices were judged under ("as-regressed" at least): per demonstration,
+        the held-out reproduction (T, >= 4: t, x, y, z, ...) by the model so chosen, fitted
+        without it, as regressed, at its times}.
 
     Returns
     -------
     dict
-        ``value`` ("as-regressed" or "constant-speed"), ``by``, ``why`` and, when judged,
-        ``table``: per timing ``timing``, ``loo_cost_m``, ``loo_se_m``, ``folds_m``.
+        ``value`` (the timing to reproduce with), ``judged`` (the timing whose choices are kept),
+        ``by``, ``why`` and, when judged, ``table``: per candidate ``timing``, ``judged``,
+        ``loo_cost_m``, ``loo_se_m``, ``folds_m``.
     """
     from genlfd import _genlfd
 
     timings = tuple(_genlfd.timing.TIMINGS)
-    if len(held_out) != len(paths) or len(paths) < 2:
-        raise InvalidInput(f"choosing the timing needs one held-out reproduction per demonstration (at least 2), "
-                           f"got {len(held_out)} for {len(paths)}")
-    still = sum(int((np.linalg.norm(np.diff(np.asarray(p, float)[:, 1:4], axis=0), axis=1) <= 1e-12).sum())
-                for p in paths)
+    if timings[0] not in held_out or any(t not in timings for t in held_out):
+        raise InvalidInput(f"held_out must map timings among {timings}, {timings[0]!r} included, to held-out "
+                           f"reproductions; got {sorted(held_out)}")
+    for held in held_out.values():
+        if len(held) != len(paths) or len(paths) < 2:
+            raise InvalidInput(f"choosing the timing needs one held-out reproduction per demonstration (at least 2), "
+                               f"got {len(held)} for {len(paths)}")
+    still = still_steps(paths)
     if still:
-        return {"value": timings[0], "by": "default", "why": f"the demonstrations hold still ({still} steps), which a "
-                "path re-timed at constant speed would not"}
-    rows = []
-    for timing in timings:
-        folds = []
-        for path, held in zip(paths, held_out):
-            path, held = np.asarray(path, float), np.asarray(held, float)
-            xyz = held[:, 1:4]
-            if timing != timings[0]:
-                xyz = _genlfd.timing.retime_constant_speed(np.ascontiguousarray(xyz), held[:, 0])
-            folds.append(np.linalg.norm(xyz[:, :2] - path[:, 1:3], axis=1).mean())
-        folds = np.array(folds)
-        rows.append({"timing": timing, "loo_cost_m": float(folds.mean()),
-                     "loo_se_m": float(folds.std(ddof=1) / np.sqrt(len(folds))), "folds_m": [float(f) for f in folds]})
-    best = one_standard_error(rows, lambda r: (timings.index(r["timing"]),))
-    return {"value": best["timing"], "by": "leave-one-out", "why": "constant speed only when the held-out "
-            "demonstrations are closer to it by more than one standard error", "table": rows}
+        return {"value": timings[0], "judged": timings[0], "by": "default", "why": f"the demonstrations hold still "
+                f"({still} steps), which a path re-timed at constant speed would not"}
+    rows = [dict(timing_row(timing, paths, held), judged=judged) for judged, held in held_out.items()
+            for timing in (timings if judged == timings[0] else (judged,))]
+    best = one_standard_error(rows, lambda r: (timings.index(r["judged"]), timings.index(r["timing"])))
+    return {"value": best["timing"], "judged": best["judged"], "by": "leave-one-out", "why": "constant speed only when "
+            "the held-out demonstrations are closer to it by more than one standard error; the frames, K and model "
+            f"judged {'at constant speed' if best['judged'] != timings[0] else 'as regressed'}", "table": rows}
+
+
+def timing_row(timing: str, paths: Sequence[np.ndarray], held_out: Sequence[np.ndarray]) -> dict:
+    """The held-out judgement (``timing``, ``loo_cost_m``, ``loo_se_m``, ``folds_m``) of
+    reproductions ``held_out`` (each (T, >= 4): t, x, y, z, ...) timed as ``timing``."""
+    scoring = Scoring(timing)
+    folds = np.array([scoring.cost(np.asarray(h, float)[:, 1:], p) for p, h in zip(paths, held_out)])
+    return {"timing": timing, "loo_cost_m": float(folds.mean()),
+            "loo_se_m": float(folds.std(ddof=1) / np.sqrt(len(folds))), "folds_m": [float(f) for f in folds]}
 
 
 def choose_group_size(rows: Sequence[dict]) -> dict:
@@ -227,4 +255,4 @@ def choose_group_size(rows: Sequence[dict]) -> dict:
 
 
 __all__ = ["COMPONENT_GRID", "GROUP_SIZES", "KINDS", "choose_group_size", "choose_model", "choose_timing",
-           "ring_leave_one_out_costs", "ring_specs"]
+           "ring_leave_one_out_costs", "ring_specs", "still_steps", "timing_row"]

@@ -29,7 +29,7 @@ import numpy as np
 
 from genlfd.anchor import orientation_free_anchor
 from genlfd.errors import InvalidInput
-from genlfd.held_out import one_standard_error
+from genlfd.held_out import AS_REGRESSED, Scoring, one_standard_error
 
 MAX_EXHAUSTIVE = 4  # frames; beyond, each frame is decided alone against the others oriented
 YAW_ORDERS = (1, 2, 3, 4, 5, 6)
@@ -42,33 +42,38 @@ def anchors(paths_xy: np.ndarray, lead_poses: np.ndarray) -> np.ndarray:
 
 
 def leave_one_out_costs(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
-                        seed: int) -> np.ndarray:
+                        seed: int, scoring: Scoring = AS_REGRESSED) -> np.ndarray:
     """Per held-out demonstration (M,), the mean x-y distance (metres) between it and its
     reproduction by a TP-GMM fitted on the others, frames built from ``specs`` (FrameSpec) at
-    ``lead_poses`` (M, P, 3)."""
+    ``lead_poses`` (M, P, 3), the reproduction timed as ``scoring`` says."""
     from genlfd.fitting import fit_pipeline_tpgmm
     from genlfd.task_model import model_frames, model_layout
 
+    paths, lead_poses = np.asarray(paths, float), np.asarray(lead_poses, float)
     M = len(paths)
-    frames = [model_frames(specs, 0, lead_poses[m]) for m in range(M)]
-    costs = []
-    for held in range(M):
-        rest = [m for m in range(M) if m != held]
-        fitted = fit_pipeline_tpgmm([paths[m] for m in rest], [frames[m] for m in rest], model_layout(0), n_components,
-                                    seed)
-        means, _ = fitted.reproduce(frames[held], t=paths[held][:, 0])
-        costs.append(np.linalg.norm(np.asarray(means)[:, :2] - paths[held][:, 1:3], axis=1).mean())
-    return np.array(costs)
+
+    def reproductions():
+        frames = [model_frames(specs, 0, lead_poses[m]) for m in range(M)]
+        out = []
+        for held in range(M):
+            rest = [m for m in range(M) if m != held]
+            fitted = fit_pipeline_tpgmm([paths[m] for m in rest], [frames[m] for m in rest], model_layout(0),
+                                        n_components, seed)
+            out.append(np.asarray(fitted.reproduce(frames[held], t=paths[held][:, 0])[0]))
+        return out
+
+    held = scoring.reproductions(reproductions, "tpgmm", paths, lead_poses, list(specs), n_components, seed)
+    return np.array([scoring.cost(r, p) for r, p in zip(held, paths)])
 
 
 def leave_one_out_cost(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
-                       seed: int) -> float:
+                       seed: int, scoring: Scoring = AS_REGRESSED) -> float:
     """The mean of :func:`leave_one_out_costs` (metres)."""
-    return float(np.mean(leave_one_out_costs(paths, lead_poses, specs, n_components, seed)))
+    return float(np.mean(leave_one_out_costs(paths, lead_poses, specs, n_components, seed, scoring)))
 
 
 def choose_orientations(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
-                        seed: int = 0) -> tuple:
+                        seed: int = 0, scoring: Scoring = AS_REGRESSED) -> tuple:
     """Decide, per frame, oriented or orientation-less (at its anchor).
 
     Parameters
@@ -81,6 +86,8 @@ def choose_orientations(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequen
         The P frames (their ``oriented``/``anchor`` are replaced).
     n_components : int
     seed : int
+    scoring : Scoring
+        How the held-out reproductions are timed and scored (:class:`genlfd.held_out.Scoring`).
 
     Returns
     -------
@@ -109,7 +116,7 @@ def choose_orientations(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequen
         candidates = [tuple(q == p for q in range(P)) for p in range(P)] + [(False,) * P]
     table = []
     for olf in candidates:
-        folds = leave_one_out_costs(paths, lead_poses, with_flags(olf), n_components, seed)
+        folds = leave_one_out_costs(paths, lead_poses, with_flags(olf), n_components, seed, scoring)
         table.append({"orientation_less": [s.name for s, f in zip(specs, olf) if f], "loo_cost_m": float(folds.mean()),
                       "loo_se_m": float(folds.std(ddof=1) / np.sqrt(len(folds))),
                       "folds_m": [float(f) for f in folds], "flags": olf})
@@ -127,7 +134,8 @@ MAX_JOINT_SUBSETS = 15  # subsets of leads judged leave-one-out together with th
 
 
 def choose_frames(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_relevant, n_components: int,
-                  seed: int = 0, candidates: Optional[Sequence[int]] = None, memo: Optional[dict] = None) -> tuple:
+                  seed: int = 0, candidates: Optional[Sequence[int]] = None, memo: Optional[dict] = None,
+                  scoring: Scoring = AS_REGRESSED) -> tuple:
     """The relevant frames and their orientations chosen together, leave-one-out.
 
     Every subset among ``candidates`` (default: all frames; at most :data:`MAX_JOINT_SUBSETS`
@@ -151,7 +159,8 @@ def choose_frames(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_
     20 cm on demonstration 4 (d_total 74.5 mm), although the pair is 12.6 +- 9.2 mm better fold by fold.
 
     ``memo``: a dict kept between calls on the same paths, frame poses (by frame name), K and seed,
-    so a subset judged once is not fitted again (the pipeline judges two overlapping lead sets).
+    so a subset judged once is not fitted again (the pipeline judges two overlapping lead sets);
+    ``scoring`` as :func:`choose_orientations`.
 
     Returns
     -------
@@ -177,12 +186,12 @@ def choose_frames(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_
     judged, table = [], []
     for size in sizes:
         for subset in itertools.combinations(pool, size):
-            key = tuple(specs[i].name for i in subset)
+            key = (scoring.timing,) + tuple(specs[i].name for i in subset)
             if memo is not None and key in memo:
                 chosen, rows = memo[key]
             else:
                 chosen, rows = choose_orientations(paths, lead_poses[:, list(subset)], [specs[i] for i in subset],
-                                                   n_components, seed)
+                                                   n_components, seed, scoring)
                 if memo is not None:
                     memo[key] = (chosen, rows)
             row = min(rows, key=lambda r: r["loo_cost_m"]) if rows else {"loo_cost_m": float("nan"), "loo_se_m": 0.0}

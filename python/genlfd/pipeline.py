@@ -15,6 +15,7 @@ import numpy as np
 
 from genlfd import _genlfd
 from genlfd.errors import FrameNotFound, InvalidInput
+from genlfd.held_out import AS_REGRESSED, Scoring
 from genlfd.orientation import MAX_JOINT_SUBSETS, choose_frames, choose_orientations, yaw_order as choose_yaw_order
 from genlfd.frame_spec import COLUMNS, FrameSpec, ImageFrames, Obstacle
 from genlfd.task_model import TaskModel, model_frames, model_layout
@@ -234,42 +235,67 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
     frame_model = "ring" if model == "ring" else "tpgmm"
     k_frames = DEFAULT_COMPONENTS if n_components is None else int(n_components)
 
-    memo: dict = {}  # subsets judged leave-one-out, shared by the group sizes' lead sets
-
-    def judge(specs, all_poses):
-        return _relevant_frames(paths, all_poses, specs, k, frame_model, k_frames, seed, memo)
-
+    # Every choice is judged under each timing the model may reproduce with (genlfd.held_out.Scoring):
+    # as regressed, and at constant speed unless the teacher held still (then it is never chosen)
+    # or a timing was given. The relevant frames a timing is judged with are part of the choice: a
+    # fold of thesis cubeinbox3OFOF kept the cube alone as regressed (40.2 mm), and the cube and
+    # the tray at constant speed (11.2 mm).
+    timings = _timings_to_judge(paths, timing)
+    cache: dict = {}  # held-out reproductions by content: a second timing refits only what it judges anew
+    memo: dict = {}  # subsets judged leave-one-out, shared by the group sizes' lead sets and the timings
+    has_yaw = "yaw" in tr.columns
     image = None
     if frames == "known":
         if tr.known_frames is None:
             raise InvalidInput(f"{folder}: no known frames in this folder; use --frames image")
-        specs = [FrameSpec(n, "known") for n in tr.known_frames]
-        all_poses = [np.array([[tr.known_frames[s.name][m][c] for c in (0, 1, 3)] for s in specs])
-                     for m in range(len(tr))]
-        summary["known_frames"] = [s.name for s in specs]
-        chosen = judge(specs, all_poses)
+        known = [FrameSpec(n, "known") for n in tr.known_frames]
+        known_poses = [np.array([[tr.known_frames[s.name][m][c] for c in (0, 1, 3)] for s in known])
+                       for m in range(len(tr))]
+        summary["known_frames"] = [s.name for s in known]
     else:
         cand, groups, use_depth, heights = image_candidates(tr, detector, rule)
         hand_poses = _hand_poses(tr) if hand is not False else None
         if hand and hand_poses is None:
             raise InvalidInput(f"{folder}: no hand found in every training image, so there is no hand frame")
-        chosen, leads, choices["min_group_size"] = _choose_group_size(cand, groups, hand_poses, min_group_size, judge,
-                                                                      folder)
         summary.update(candidate_frames=int(cand.n_frames), groups=int(groups.n_groups),
                        matches_per_image=list(cand.matches_per_image), depth=bool(use_depth),
-                       leads=[s.name for s in leads], hand=hand_poses is not None,
-                       min_group_size=choices["min_group_size"]["value"])
+                       hand=hand_poses is not None)
         image = ImageFrames(groups, {}, rule, use_depth)
-    summary.update(chosen.info)
-    specs, all_poses = chosen.specs, chosen.poses
-    poses = np.stack(all_poses)  # (M, P, 3)
-    has_yaw = "yaw" in tr.columns
-    if model != "ring" and not chosen.decided:  # orientations are the plain model's (a ring model decides its own)
-        specs, table = choose_orientations(np.stack(paths), poses, specs, k_frames, seed)
-        summary["orientation_choice"] = table
-    model, n_components, specs, model_choices = _choose_model(np.stack(paths), poses, specs, model, n_components,
-                                                              seed, has_yaw)
-    choices.update(model_choices)
+
+    def settings(scoring: Scoring) -> dict:
+        """The group size, relevant frames, orientations, model and K, judged under ``scoring``."""
+        out: dict = {"scoring": scoring, "choices": {}, "info": {}}
+
+        def judge(specs, all_poses):
+            return _relevant_frames(paths, all_poses, specs, k, frame_model, k_frames, seed, memo, scoring)
+
+        if frames == "known":
+            chosen = judge(known, known_poses)
+        else:
+            chosen, leads, out["choices"]["min_group_size"] = _choose_group_size(cand, groups, hand_poses,
+                                                                                 min_group_size, judge, folder)
+            out["info"].update(leads=[s.name for s in leads], min_group_size=out["choices"]["min_group_size"]["value"])
+        out["info"].update(chosen.info)
+        specs, poses = chosen.specs, np.stack(chosen.poses)  # (M, P, 3)
+        if model != "ring" and not chosen.decided:  # orientations are the plain model's (a ring model decides its own)
+            specs, out["info"]["orientation_choice"] = choose_orientations(np.stack(paths), poses, specs, k_frames,
+                                                                           seed, scoring)
+        kind, n, specs, model_choices = _choose_model(np.stack(paths), poses, specs, model, n_components, seed,
+                                                      has_yaw, scoring)
+        out["choices"].update(model_choices)
+        out.update(specs=specs, poses=poses, model=kind, n_components=n)
+        # The held-out reproductions of the model chosen: its timing is judged on them, then its
+        # obstacles (:func:`_find_obstacles`).
+        out["held"] = _held_out(kind, paths, poses, specs, n, seed) if len(tr) >= 3 else None
+        return out
+
+    passes = {t: settings(Scoring(t, cache)) for t in timings}
+    choices["timing"] = _choose_timing(paths, {t: p["held"] for t, p in passes.items()}, timing)
+    chosen_pass = passes[choices["timing"].get("judged", timings[0])]
+    choices.update(chosen_pass["choices"])
+    summary.update(chosen_pass["info"])
+    specs, poses = chosen_pass["specs"], chosen_pass["poses"]
+    model, n_components = chosen_pass["model"], chosen_pass["n_components"]
     summary.update(model=model, n_components=int(n_components), choices=choices)
     yaw_order = 0
     if model == "tpgmm" and has_yaw:
@@ -281,10 +307,8 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
     fitted = _fit(model, demos, n_components, seed, yaw_order)
     if model == "ring":  # which frames the ring model itself found orientation-less (GENLFD.md 5)
         summary["olf_flags"] = {s.name: bool(f) for s, f in zip(specs, fitted.olf_flags_)}
-    # Judged leave-one-out: the timing, then the obstacles, on the same held-out reproductions.
-    held = _held_out(model, paths, poses, specs, n_components, seed, "as-regressed") if len(tr) >= 3 else None
-    choices["timing"] = _choose_timing(paths, held, timing)
-    if held is not None and choices["timing"]["value"] != "as-regressed":
+    held = chosen_pass["held"]
+    if held is not None and choices["timing"]["value"] != "as-regressed":  # as TaskModel::reproduce times them
         held = [np.column_stack([h[:, 0], _genlfd.timing.retime_constant_speed(np.ascontiguousarray(h[:, 1:]), h[:, 0])])
                 for h in held]
     obstacles = []
@@ -334,9 +358,9 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
     return task_model, summary
 
 
-def _held_out(kind: str, paths, poses, specs, n_components: int, seed: int, timing: str) -> list:
+def _held_out(kind: str, paths, poses, specs, n_components: int, seed: int) -> list:
     """Per demonstration, its reproduction (T, 5: t, x, y, z, g) by the model fitted on the
-    others, timed as ``timing``. Positions only: frames given by pose (no localiser), and no yaw,
+    others, as regressed. Positions only: frames given by pose (no localiser), and no yaw,
     whose rotated axes couple into x-y through the covariances (held out, 0.09-0.12 m off with the
     yaw against 0.01-0.07 m without, measured on the obstacle task)."""
     given = [FrameSpec(s.name, "known", s.oriented, -1, s.anchor) for s in specs]
@@ -344,22 +368,33 @@ def _held_out(kind: str, paths, poses, specs, n_components: int, seed: int, timi
     for m in range(len(paths)):
         rest = [i for i in range(len(paths)) if i != m]
         fitted = _fit(kind, _demonstrations([paths[i] for i in rest], poses[rest], specs), n_components, seed)
-        held.append(regress(TaskModel(fitted, given, "known", timing=timing), poses[m]))
+        held.append(regress(TaskModel(fitted, given, "known"), poses[m]))
     return held
 
 
-def _choose_timing(paths, held_out, timing: Optional[str]) -> dict:
-    """:func:`genlfd.model_choice.choose_timing` unless ``timing`` is given."""
-    from genlfd.model_choice import choose_timing
+def _timings_to_judge(paths, timing: Optional[str]) -> list:
+    """The timings every choice is judged under: the one given, else as regressed and, when no
+    demonstration holds still and one can be held out, constant speed (:func:`genlfd.model_choice.choose_timing`)."""
+    from genlfd.model_choice import still_steps
     from genlfd.task_model import TIMINGS
 
     if timing is not None:
         if timing not in TIMINGS:
             raise InvalidInput(f"timing must be one of {TIMINGS} or None (chosen), got {timing!r}")
-        return {"value": timing, "by": "option", "why": f"--timing {timing}"}
-    if held_out is None:
-        return {"value": TIMINGS[0], "by": "default", "why": f"{len(paths)} training demonstrations: too few to "
-                "hold one out"}
+        return [timing]
+    return list(TIMINGS) if len(paths) >= 3 and not still_steps(paths) else [TIMINGS[0]]
+
+
+def _choose_timing(paths, held_out: dict, timing: Optional[str]) -> dict:
+    """:func:`genlfd.model_choice.choose_timing` over ``held_out`` ({timing judged under: the held-out
+    reproductions of the model chosen so}) unless ``timing`` is given."""
+    from genlfd.model_choice import choose_timing
+
+    if timing is not None:
+        return {"value": timing, "judged": timing, "by": "option", "why": f"--timing {timing}"}
+    if any(h is None for h in held_out.values()):
+        return {"value": "as-regressed", "judged": "as-regressed", "by": "default",
+                "why": f"{len(paths)} training demonstrations: too few to hold one out"}
     return choose_timing(np.stack(paths), held_out)
 
 
@@ -465,7 +500,7 @@ class _FrameChoice:
 
 
 def _relevant_frames(paths, all_poses, specs, k, frame_model: str, n_components: int, seed: int,
-                     memo: Optional[dict] = None) -> _FrameChoice:
+                     memo: Optional[dict] = None, scoring: Scoring = AS_REGRESSED) -> _FrameChoice:
     """The relevant frames among ``specs`` (GENLFD.md 8 and :func:`genlfd.orientation.choose_frames`).
 
     ``k``: None (one or :data:`DEFAULT_RELEVANT`, leave-one-out), an integer, or "auto" (the
@@ -490,7 +525,7 @@ def _relevant_frames(paths, all_poses, specs, k, frame_model: str, n_components:
         if joint:
             rel, specs, table = choose_frames(np.stack(paths), np.stack(all_poses), specs,
                                               ("at most", k) if chosen_k else k, n_components, seed, candidates=pool,
-                                              memo=memo)
+                                              memo=memo, scoring=scoring)
             all_poses = [p[rel] for p in all_poses]
             info["frame_choice"] = table
             info["relevant"] = [{"frame": s.name} for s in specs]
@@ -582,9 +617,10 @@ def _choose_group_size(cand, groups, hand_poses, requested: Optional[int], judge
 
 
 def _choose_model(paths: np.ndarray, poses: np.ndarray, specs, model: Optional[str], n_components: Optional[int],
-                  seed: int, has_yaw: bool) -> tuple:
-    """Plain or ring model and K (:func:`genlfd.model_choice.choose_model`) for the relevant frames,
-    unless both are given. Returns (model, K, the specs the model uses, the choices)."""
+                  seed: int, has_yaw: bool, scoring: Scoring) -> tuple:
+    """Plain or ring model and K (:func:`genlfd.model_choice.choose_model`, held-out reproductions
+    scored by ``scoring``) for the relevant frames, unless both are given. Returns (model, K, the
+    specs the model uses, the choices)."""
     from genlfd.model_choice import COMPONENT_GRID, choose_model, ring_specs
 
     kinds = [model] if model is not None else (["tpgmm"] if has_yaw else ["tpgmm", "ring"])
@@ -605,7 +641,7 @@ def _choose_model(paths: np.ndarray, poses: np.ndarray, specs, model: Optional[s
         out.setdefault("n_components", {"value": DEFAULT_COMPONENTS, "by": "default", "why": why})
         kind, k = out["model"]["value"], out["n_components"]["value"]
         return kind, k, ring_specs(specs) if kind == "ring" else specs, out
-    kind, k, anchored, table = choose_model(paths, poses, specs, seed, kinds, grid)
+    kind, k, anchored, table = choose_model(paths, poses, specs, seed, kinds, grid, scoring)
     if "n_components" not in out:
         out["n_components"] = {"value": int(k), "by": "leave-one-out", "why": "the least held-out error (plain "
                                "TP-GMM; a mean over the path, which does not see the grasp, so no simpler K "

@@ -23,7 +23,7 @@ import pytest
 
 from genlfd.errors import InvalidInput
 from genlfd.frame_spec import FrameSpec
-from genlfd.held_out import one_standard_error
+from genlfd.held_out import Scoring, one_standard_error
 from genlfd.model_choice import COMPONENT_GRID, choose_timing, ring_leave_one_out_costs, ring_specs
 from genlfd.pipeline import train
 
@@ -140,7 +140,9 @@ def test_where_the_targets_rotation_carries_the_path_the_ring_model_keeps_it(sli
     paths, frames = slide(2)
     poses = np.array([[[f[n][0], f[n][1], f[n][3]] for n in ("home", "target")] for f in frames])
     specs = ring_specs([FrameSpec("home", "known"), FrameSpec("target", "known")])
-    point = ring_leave_one_out_costs(np.stack(paths[:M - 1]), poses[:M - 1], specs, k, 0, ring_rule="point")
+    scoring = Scoring(summary["choices"]["timing"]["judged"])  # as the table was judged
+    point = ring_leave_one_out_costs(np.stack(paths[:M - 1]), poses[:M - 1], specs, k, 0, ring_rule="point",
+                                     scoring=scoring)
     assert point.mean() > plain["loo_cost_m"]
     # The directed rings' model keeps the target oriented and wins by more than a standard error.
     assert summary["olf_flags"]["target"] is False
@@ -309,23 +311,56 @@ def test_timing_is_constant_speed_where_the_teacher_moved_so_and_as_regressed_wh
         f = np.linspace(0, 1, len(path))
         u = np.where(f < 0.4, f / 0.4 * s[2], s[2] + (f - 0.4) / 0.6 * (s[-1] - s[2]))
         held.append(np.column_stack([path[:, 0], *[np.interp(u, s, way[:, j]) for j in range(3)], path[:, 4]]))
-    c = choose_timing(np.stack(paths), held)
-    assert c["value"] == "constant-speed" and c["by"] == "leave-one-out"
+    c = choose_timing(np.stack(paths), {"as-regressed": held})
+    assert c["value"] == "constant-speed" and c["judged"] == "as-regressed" and c["by"] == "leave-one-out"
     regressed, constant = (next(r for r in c["table"] if r["timing"] == t) for t in ("as-regressed", "constant-speed"))
     assert constant["loo_cost_m"] < 1e-3 < regressed["loo_cost_m"]
     paths = [_carry(rng, "ease")[0] for _ in range(6)]
     held = [p + np.column_stack([np.zeros(len(p)), rng.normal(0, 0.001, (len(p), 3)), np.zeros(len(p))]) for p in paths]
-    c = choose_timing(np.stack(paths), held)
+    c = choose_timing(np.stack(paths), {"as-regressed": held})
     assert c["value"] == "as-regressed" and c["by"] == "leave-one-out"
     regressed, constant = (next(r for r in c["table"] if r["timing"] == t) for t in ("as-regressed", "constant-speed"))
     assert regressed["loo_cost_m"] < 2e-3 < constant["loo_cost_m"]
+
+
+def test_choices_judged_at_constant_speed_are_kept_only_reproduced_so():
+    """The frames, K and model judged at constant speed compete as a whole, reproduced at constant
+    speed. Their held-out paths here are the demonstrations' shapes mistimed as in the test above
+    (so at constant speed they are the demonstrations), those judged as regressed are 5 mm off
+    sideways: the constant-speed choices win. Not reproduced as regressed: held-out paths that
+    are the demonstrations as regressed but lose at constant speed are not taken from a pass
+    judged at constant speed."""
+    rng = np.random.default_rng(5)
+    paths, mistimed = [], []
+    for _ in range(6):
+        path, way, s = _carry(rng, "constant")
+        paths.append(path)
+        f = np.linspace(0, 1, len(path))
+        u = np.where(f < 0.4, f / 0.4 * s[2], s[2] + (f - 0.4) / 0.6 * (s[-1] - s[2]))
+        mistimed.append(np.column_stack([path[:, 0], *[np.interp(u, s, way[:, j]) for j in range(3)], path[:, 4]]))
+    off = [p + np.array([0, 0, 0.005, 0, 0]) for p in paths]
+    c = choose_timing(np.stack(paths), {"as-regressed": off, "constant-speed": mistimed})
+    assert (c["value"], c["judged"]) == ("constant-speed", "constant-speed")
+    assert sorted((r["judged"], r["timing"]) for r in c["table"]) == [
+        ("as-regressed", "as-regressed"), ("as-regressed", "constant-speed"), ("constant-speed", "constant-speed")]
+    # Within 0.6 mm as regressed, but a 3 mm zigzag over the first 30 samples adds 18 cm of way
+    # there, which constant speed spends time on: far off.
+    zigzag = [p.copy() for p in paths]
+    for z in zigzag:
+        z[:30, 2] += 0.003 * (-1.0) ** np.arange(30)
+    c = choose_timing(np.stack(paths), {"as-regressed": off, "constant-speed": zigzag})
+    assert (c["value"], c["judged"]) == ("as-regressed", "as-regressed")
+    assert min(r["loo_cost_m"] for r in c["table"]) > 0.004
 
 
 def test_demonstrations_that_hold_still_keep_the_regressions_timing_and_say_why():
     rng = np.random.default_rng(4)
     paths = [_carry(rng, "constant")[0] for _ in range(4)]
     paths[2][40:44, 1:4] = paths[2][40, 1:4]  # the teacher held still for three steps
-    c = choose_timing(np.stack(paths), paths)
-    assert c == {"value": "as-regressed", "by": "default", "why": c["why"]} and "hold still (3 steps)" in c["why"]
+    c = choose_timing(np.stack(paths), {"as-regressed": paths, "constant-speed": paths})
+    assert c == {"value": "as-regressed", "judged": "as-regressed", "by": "default", "why": c["why"]}
+    assert "hold still (3 steps)" in c["why"]
     with pytest.raises(InvalidInput, match="one held-out reproduction per demonstration"):
-        choose_timing(np.stack(paths), paths[:3])
+        choose_timing(np.stack(paths), {"as-regressed": paths[:3]})
+    with pytest.raises(InvalidInput, match="'as-regressed' included"):
+        choose_timing(np.stack(paths), {"constant-speed": paths})

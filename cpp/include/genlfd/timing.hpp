@@ -20,7 +20,8 @@ namespace genlfd {
 /// How a TaskModel times the path it regresses. AsRegressed: at the regression's times (what
 /// files written before this existed do). ConstantSpeed: re-timed so every step covers the same
 /// 3-D distance (retime_constant_speed()), as the demonstrations' teacher moved; chosen by
-/// training when the held-out demonstrations say so (genlfd.model_choice.choose_timing).
+/// training, with the frames judged under it, when the held-out demonstrations say so
+/// (genlfd.model_choice.choose_timing).
 enum class Timing { AsRegressed, ConstantSpeed };
 std::string to_string(Timing timing);                ///< "as-regressed" | "constant-speed"
 Timing timing_from_string(const std::string& name);  ///< @throws InvalidInput
