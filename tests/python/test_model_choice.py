@@ -198,6 +198,12 @@ def test_the_summary_and_the_printout_say_what_and_why(ring_task, capsys):
     assert f"components K: {k} (leave-one-out" in out and "model: ring (leave-one-out" in out
     ring = _row(summary["choices"]["model"], "ring", k)
     assert f"ring, {k}" in out and f"{ring['loo_cost_m'] * 1000:.1f}" in out
+    # The stand-off path moves at constant speed and never holds: both timings judged, each said.
+    timing = summary["choices"]["timing"]
+    assert timing["by"] == "leave-one-out" and f"timing: {timing['value']} (leave-one-out" in out
+    assert {(r["judged"], r["timing"]) for r in timing["table"]} == {
+        ("as-regressed", "as-regressed"), ("as-regressed", "constant-speed"), ("constant-speed", "constant-speed")}
+    assert "constant-speed (choices judged constant-speed)" in out
     assert ring_task[0].info["choices"] == summary["choices"]  # kept in the model file's metadata
 
 

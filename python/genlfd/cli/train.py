@@ -140,7 +140,8 @@ def print_choices(choices: dict) -> None:
         if c["by"] == "leave-one-out" and rows:
             label = {"min_group_size": "min group size", "timing": "timing"}.get(key, "model, K")
             print(format_table([label, "held-out error mm", "+- 1 s.e. mm"], [
-                [str(r["min_group_size"]) if key == "min_group_size" else r["timing"] if key == "timing" else
+                [str(r["min_group_size"]) if key == "min_group_size" else
+                 f"{r['timing']} (choices judged {r['judged']})" if key == "timing" else
                  f"{r['model']}{' (anchored ' + ', '.join(r['anchored']) + ')' if r.get('anchored') else ''}, "
                  f"{r['n_components']}",
                  "-" if r["loo_cost_m"] is None else f"{r['loo_cost_m'] * 1000:.1f}",
