@@ -58,6 +58,15 @@ def ring_leave_one_out_costs(paths: np.ndarray, lead_poses: np.ndarray, specs: S
     reproduction by a ring TP-GMM fitted on the others (frames from ``specs`` at ``lead_poses``
     (M, P, 3)), rings included; ``ring_rule`` as :class:`genlfd.RingTPGMM` (None: its default);
     ``scoring`` as :func:`genlfd.orientation.leave_one_out_costs`."""
+    held = ring_held_out_reproductions(paths, lead_poses, specs, n_components, seed, ring_rule, scoring)
+    return np.array([scoring.cost(r, p) for r, p in zip(held, np.asarray(paths, float))])
+
+
+def ring_held_out_reproductions(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
+                                seed: int, ring_rule: Optional[str] = None, scoring: Scoring = AS_REGRESSED) -> list:
+    """Per demonstration, its reproduction as regressed (T, D - 1) by the ring TP-GMM of
+    :func:`ring_leave_one_out_costs` fitted on the others; from ``scoring``'s cache when it was
+    judged before."""
     import genlfd
     from genlfd.task_model import model_frames, model_layout
 
@@ -75,8 +84,7 @@ def ring_leave_one_out_costs(paths: np.ndarray, lead_poses: np.ndarray, specs: S
             out.append(np.asarray(fitted.reproduce(frames[held], t=paths[held][:, 0])[0]))
         return out
 
-    held = scoring.reproductions(reproductions, "ring", ring_rule, paths, lead_poses, list(specs), n_components, seed)
-    return np.array([scoring.cost(r, p) for r, p in zip(held, paths)])
+    return scoring.reproductions(reproductions, "ring", ring_rule, paths, lead_poses, list(specs), n_components, seed)
 
 
 def _row(kind: str, k: int, folds: Optional[np.ndarray], error: Optional[str] = None) -> dict:
@@ -255,4 +263,4 @@ def choose_group_size(rows: Sequence[dict]) -> dict:
 
 
 __all__ = ["COMPONENT_GRID", "GROUP_SIZES", "KINDS", "choose_group_size", "choose_model", "choose_timing",
-           "ring_leave_one_out_costs", "ring_specs", "still_steps", "timing_row"]
+           "ring_held_out_reproductions", "ring_leave_one_out_costs", "ring_specs", "still_steps", "timing_row"]

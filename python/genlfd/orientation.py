@@ -46,6 +46,15 @@ def leave_one_out_costs(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequen
     """Per held-out demonstration (M,), the mean x-y distance (metres) between it and its
     reproduction by a TP-GMM fitted on the others, frames built from ``specs`` (FrameSpec) at
     ``lead_poses`` (M, P, 3), the reproduction timed as ``scoring`` says."""
+    held = held_out_reproductions(paths, lead_poses, specs, n_components, seed, scoring)
+    return np.array([scoring.cost(r, p) for r, p in zip(held, np.asarray(paths, float))])
+
+
+def held_out_reproductions(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
+                           seed: int, scoring: Scoring = AS_REGRESSED) -> list:
+    """Per demonstration, its reproduction as regressed (T, D - 1: the means at its times) by the
+    TP-GMM of :func:`leave_one_out_costs` fitted on the others; from ``scoring``'s cache when it was
+    judged before."""
     from genlfd.fitting import fit_pipeline_tpgmm
     from genlfd.task_model import model_frames, model_layout
 
@@ -62,8 +71,7 @@ def leave_one_out_costs(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequen
             out.append(np.asarray(fitted.reproduce(frames[held], t=paths[held][:, 0])[0]))
         return out
 
-    held = scoring.reproductions(reproductions, "tpgmm", paths, lead_poses, list(specs), n_components, seed)
-    return np.array([scoring.cost(r, p) for r, p in zip(held, paths)])
+    return scoring.reproductions(reproductions, "tpgmm", paths, lead_poses, list(specs), n_components, seed)
 
 
 def leave_one_out_cost(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
@@ -243,4 +251,4 @@ def yaw_order(yaw: np.ndarray, frame_angles: np.ndarray) -> int:
     return 1
 
 
-__all__ = ["anchors", "choose_frames", "choose_orientations", "leave_one_out_cost", "leave_one_out_costs", "yaw_order", "YAW_ORDERS", "YAW_SPREAD_DEG"]
+__all__ = ["anchors", "choose_frames", "choose_orientations", "held_out_reproductions", "leave_one_out_cost", "leave_one_out_costs", "yaw_order", "YAW_ORDERS", "YAW_SPREAD_DEG"]

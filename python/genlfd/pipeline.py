@@ -286,7 +286,7 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
         out.update(specs=specs, poses=poses, model=kind, n_components=n)
         # The held-out reproductions of the model chosen: its timing is judged on them, then its
         # obstacles (:func:`_find_obstacles`).
-        out["held"] = _held_out(kind, paths, poses, specs, n, seed) if len(tr) >= 3 else None
+        out["held"] = _held_out(kind, paths, poses, specs, n, seed, scoring) if len(tr) >= 3 else None
         return out
 
     passes = {t: settings(Scoring(t, cache)) for t in timings}
@@ -358,18 +358,19 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
     return task_model, summary
 
 
-def _held_out(kind: str, paths, poses, specs, n_components: int, seed: int) -> list:
-    """Per demonstration, its reproduction (T, 5: t, x, y, z, g) by the model fitted on the
-    others, as regressed. Positions only: frames given by pose (no localiser), and no yaw,
-    whose rotated axes couple into x-y through the covariances (held out, 0.09-0.12 m off with the
-    yaw against 0.01-0.07 m without, measured on the obstacle task)."""
-    given = [FrameSpec(s.name, "known", s.oriented, -1, s.anchor) for s in specs]
-    held = []
-    for m in range(len(paths)):
-        rest = [i for i in range(len(paths)) if i != m]
-        fitted = _fit(kind, _demonstrations([paths[i] for i in rest], poses[rest], specs), n_components, seed)
-        held.append(regress(TaskModel(fitted, given, "known"), poses[m]))
-    return held
+def _held_out(kind: str, paths, poses, specs, n_components: int, seed: int, scoring: Scoring) -> list:
+    """Per demonstration, its reproduction (T, >= 4: t, x, y, z, ...) by the model fitted on the
+    others, as regressed: the ones ``kind``'s choice judged, from ``scoring``'s cache. Positions
+    only: frames given by pose (no localiser), and no yaw, whose rotated axes couple into x-y
+    through the covariances (held out, 0.09-0.12 m off with the yaw against 0.01-0.07 m without,
+    measured on the obstacle task)."""
+    from genlfd.model_choice import ring_held_out_reproductions
+    from genlfd.orientation import held_out_reproductions
+
+    reproduce = ring_held_out_reproductions if kind == "ring" else held_out_reproductions
+    paths = np.stack(paths)
+    return [np.column_stack([p[:, 0], r]) for p, r in
+            zip(paths, reproduce(paths, poses, specs, n_components, seed, scoring=scoring))]
 
 
 def _timings_to_judge(paths, timing: Optional[str]) -> list:
