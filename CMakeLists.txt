@@ -182,9 +182,11 @@ if(GENLFD_BUILD_TESTS)
   # The Python suite runs under ctest too, so one `ctest` runs everything (as manif does). It
   # tests the package installed for Python_EXECUTABLE (make test installs the current sources).
   # Sanitizer builds leave it out: the C++ tests are what they instrument.
+  # pytest-xdist spreads the test files over every core (one file per worker at a time, so a
+  # module's fixtures are built once): alone, pytest kept one of CI's two cores busy for ten minutes.
   option(GENLFD_PYTEST "Run the Python tests (pytest) under ctest" ON)
   if(GENLFD_PYTEST AND Python_EXECUTABLE)
-    add_test(NAME pytest COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+    add_test(NAME pytest COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider -n auto --dist loadfile
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(pytest PROPERTIES TIMEOUT 2400)
   endif()
