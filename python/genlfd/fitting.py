@@ -22,6 +22,8 @@ from typing import Sequence
 
 import numpy as np
 
+from genlfd.task_model import model_frames, model_layout
+
 END_HOLD = 10  # samples added before the first and after the last sample of each path
 REG = 1e-5  # added to every covariance diagonal (m^2 on positions)
 
@@ -51,4 +53,24 @@ def fit_pipeline_tpgmm(paths: Sequence[np.ndarray], frames: Sequence[Sequence], 
                                         n_components=n_components, reg=REG, random_state=seed)
 
 
-__all__ = ["END_HOLD", "REG", "fit_pipeline_tpgmm", "held_at_ends"]
+def fit(kind: str, demos, n_components: int, seed: int, yaw_order: int = 0):
+    """The model ``kind`` ("tpgmm": :func:`fit_pipeline_tpgmm`; "ring": a ring TP-GMM) fitted on
+    ``demos`` with K ``n_components``; ``yaw_order`` as :func:`genlfd.task_model.model_layout`."""
+    import genlfd
+
+    if kind == "ring":
+        return genlfd.RingTPGMM(n_components=n_components, random_state=seed).fit(demos, model_layout(yaw_order))
+    return fit_pipeline_tpgmm([d.path for d in demos], [d.frames for d in demos], model_layout(yaw_order),
+                              n_components, seed)
+
+
+def demonstrations(paths, poses, specs, yaw_order: int = 0):
+    """``genlfd.Demonstration`` per path (T, D), its frames built from ``specs`` (FrameSpec) at
+    ``poses`` (P, 3: the leads' x, y metres and angle rad)."""
+    import genlfd
+
+    return [genlfd.Demonstration(np.ascontiguousarray(path), model_frames(specs, yaw_order, pose))
+            for path, pose in zip(paths, poses)]
+
+
+__all__ = ["END_HOLD", "REG", "demonstrations", "fit", "fit_pipeline_tpgmm", "held_at_ends"]

@@ -8,28 +8,23 @@ TP-GMM, relevant-frame search, localiser); the CLI commands ``genlfd train``, ``
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from math import comb
-from typing import Any, Mapping, Optional, Sequence, Union
+from typing import Mapping, Optional, Sequence, Union
 
 import numpy as np
 
 from genlfd import _genlfd
 from genlfd.errors import FrameNotFound, InvalidInput
-from genlfd.held_out import AS_REGRESSED, Scoring
-from genlfd.orientation import MAX_JOINT_SUBSETS, choose_frames, choose_orientations, yaw_order as choose_yaw_order
-from genlfd.frame_spec import COLUMNS, FrameSpec, ImageFrames, Obstacle
-from genlfd.task_model import TaskModel, model_frames, model_layout
+from genlfd.fitting import demonstrations, fit
+from genlfd.frame_choice import choose_leads, hand_frame_poses, image_candidates, relevant_frames
+from genlfd.frame_spec import COLUMNS, FrameSpec, ImageFrames
+from genlfd.held_out import Scoring
+from genlfd.obstacle_choice import find_obstacles, group_candidates, known_candidates, without_detours
+from genlfd.orientation import choose_orientations, yaw_order as choose_yaw_order
+from genlfd.task_model import TaskModel
 
 # K when it is not chosen (fewer than 3 training demonstrations) and while the relevant frames are
 # judged; with the ends held (genlfd.fitting): 8-12 all give d_start ~1 mm or less.
 DEFAULT_COMPONENTS = 10
-MAX_LEADS = 25
-DEFAULT_RELEVANT = 2  # most relevant frames chosen when n_relevant is not given
-# A lone keypoint is fragile in a new image (one missed match loses the object; nothing to infer it
-# from): measured on handover, the search picked a singleton that the validation image did not show.
-# So groups of two or more are preferred (genlfd.model_choice.GROUP_SIZES), and singletons are used
-# when they clearly help on held-out demonstrations or when there is nothing else (the simulated
-# workcell's small box yields only singleton groups).
 
 
 @dataclass
@@ -88,51 +83,6 @@ def _training(ds, folder):
         raise InvalidInput(f"{folder}: needs at least 2 training demonstrations, it lists {len(tr)} "
                            "(task.json 'training')")
     return tr
-
-
-def _fit(kind: str, demos, n_components: int, seed: int, yaw_order: int = 0):
-    import genlfd
-    from genlfd.fitting import fit_pipeline_tpgmm
-
-    if kind == "ring":
-        return genlfd.RingTPGMM(n_components=n_components, random_state=seed).fit(demos, model_layout(yaw_order))
-    return fit_pipeline_tpgmm([d.path for d in demos], [d.frames for d in demos], model_layout(yaw_order),
-                              n_components, seed)
-
-
-def _demonstrations(paths, poses, specs, yaw_order: int = 0):
-    import genlfd
-
-    return [genlfd.Demonstration(np.ascontiguousarray(path), model_frames(specs, yaw_order, pose))
-            for path, pose in zip(paths, poses)]
-
-
-def max_missing(n_images: int) -> int:
-    """Training images a candidate frame may be missing from: a quarter of them (rounded down).
-    An object at the image's edge, or hidden, in a few demonstrations can then still be an
-    obstacle; the relevant frames are chosen among the frames seen in every image."""
-    return n_images // 4
-
-
-def image_candidates(tr, detector: str = "sift", rule: str = "tolerance"):
-    """Candidate frames and groups of a training set (frames missing from up to
-    :func:`max_missing` images among them); keypoints at their depth when every image has one.
-    Returns (frames, groups, use_depth, heights): heights (M, n) is each keypoint's world z with
-    depth (NaN where not seen), None without."""
-    from genlfd.frames_from_images import CandidateFrames
-
-    frames = CandidateFrames.from_images(tr.images, tr.camera, detector, max_missing=max_missing(len(tr)))
-    use_depth = tr.depth is not None and all(d is not None for d in tr.depth)
-    heights = None
-    if use_depth:
-        heights = np.full(frames.angles.shape, np.nan)
-        for m, depth in enumerate(tr.depth):
-            s = frames.seen[m]
-            kf = tr.camera.keypoint_frames(frames.pixels[m][s], frames.keypoint_angles_deg[m][s], depth_image=depth)
-            frames.positions[m][s] = kf[:, :2]
-            heights[m][s] = kf[:, 2]
-            frames.angles[m][s] = kf[:, 3]
-    return frames, frames.group(rule, parallax=not use_depth), use_depth, heights
 
 
 def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, n_components: Optional[int] = None,
@@ -254,7 +204,7 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
         summary["known_frames"] = [s.name for s in known]
     else:
         cand, groups, use_depth, heights = image_candidates(tr, detector, rule)
-        hand_poses = _hand_poses(tr) if hand is not False else None
+        hand_poses = hand_frame_poses(tr) if hand is not False else None
         if hand and hand_poses is None:
             raise InvalidInput(f"{folder}: no hand found in every training image, so there is no hand frame")
         summary.update(candidate_frames=int(cand.n_frames), groups=int(groups.n_groups),
@@ -267,12 +217,12 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
         out: dict = {"scoring": scoring, "choices": {}, "info": {}}
 
         def judge(specs, all_poses):
-            return _relevant_frames(paths, all_poses, specs, k, frame_model, k_frames, seed, memo, scoring)
+            return relevant_frames(paths, all_poses, specs, k, frame_model, k_frames, seed, memo, scoring)
 
         if frames == "known":
             chosen = judge(known, known_poses)
         else:
-            chosen, leads, out["choices"]["min_group_size"] = _choose_group_size(cand, groups, hand_poses,
+            chosen, leads, out["choices"]["min_group_size"] = choose_leads(cand, groups, hand_poses,
                                                                                  min_group_size, judge, folder)
             out["info"].update(leads=[s.name for s in leads], min_group_size=out["choices"]["min_group_size"]["value"])
         out["info"].update(chosen.info)
@@ -285,7 +235,7 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
         out["choices"].update(model_choices)
         out.update(specs=specs, poses=poses, model=kind, n_components=n)
         # The held-out reproductions of the model chosen: its timing is judged on them, then its
-        # obstacles (:func:`_find_obstacles`).
+        # obstacles (:func:`genlfd.obstacle_choice.find_obstacles`).
         out["held"] = _held_out(kind, paths, poses, specs, n, seed, scoring) if len(tr) >= 3 else None
         return out
 
@@ -303,8 +253,8 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
         yaw_order = choose_yaw_order(yaw, poses[:, :, 2])
         summary["yaw_order"] = yaw_order
     model_paths = [_with_yaw(p, y, yaw_order) for p, y in zip(paths, yaw)] if yaw_order else paths
-    demos = _demonstrations(model_paths, poses, specs, yaw_order)
-    fitted = _fit(model, demos, n_components, seed, yaw_order)
+    demos = demonstrations(model_paths, poses, specs, yaw_order)
+    fitted = fit(model, demos, n_components, seed, yaw_order)
     if model == "ring":  # which frames the ring model itself found orientation-less (GENLFD.md 5)
         summary["olf_flags"] = {s.name: bool(f) for s, f in zip(specs, fitted.olf_flags_)}
     held = chosen_pass["held"]
@@ -314,25 +264,10 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
     obstacles = []
     if len(tr) >= 3:
         if frames == "known":
-            others = [FrameSpec(n, "known") for n in tr.known_frames if n not in {s.name for s in specs}]
-            candidates = [(o, (0.0, 0.0), np.array([np.asarray(tr.known_frames[o.name][m], float)[[0, 1, 3]]
-                                                    for m in range(len(tr))]),
-                           float("inf"), 0.0) for o in others]
+            candidates = known_candidates(tr, specs)
         else:
-            # Every other group is a candidate, also one on an object missing from some training
-            # images (at the image's edge): those scenes are left out of its judgement.
-            used = {s.group for s in specs if s.kind == "group"}
-            size = choices["min_group_size"]["value"]
-            others = [g for g in _kept_groups(cand, groups, size) + _kept_groups(cand, groups, size, complete=False)
-                      if g not in used]
-            candidates = []
-            for g in others:
-                offsets = np.asarray(groups.offsets[g])[:, :2]
-                centre = offsets.mean(axis=0)
-                candidates.append((FrameSpec(f"g{g}", "group", group=g), centre, groups.lead_poses([g])[:, 0],
-                                   _top(heights, groups.members[g]),
-                                   float(np.linalg.norm(offsets - centre, axis=1).max())))
-        obstacles, summary["obstacle_choice"], detours = _find_obstacles(paths, poses, specs, held, candidates)
+            candidates = group_candidates(cand, groups, heights, specs, choices["min_group_size"]["value"])
+        obstacles, summary["obstacle_choice"], detours = find_obstacles(paths, poses, specs, held, candidates)
         if detours:
             # The keep-outs explain the detours, so the model learns the paths without them and
             # the keep-outs alone bend its path, only where an obstacle stands in the way
@@ -340,8 +275,8 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
             # it learnt the straight path from the two beside-demonstrations left there, and
             # wandered (30 workcell scenes: success 0.93 against 0.97).
             data = [_with_yaw(p, y, yaw_order) for p, y in zip(paths, yaw)] if yaw_order else paths
-            model_paths, summary["straightened"] = _without_detours(data, detours)
-            fitted = _fit(model, _demonstrations(model_paths, poses, specs, yaw_order), n_components, seed, yaw_order)
+            model_paths, summary["straightened"] = without_detours(data, detours)
+            fitted = fit(model, demonstrations(model_paths, poses, specs, yaw_order), n_components, seed, yaw_order)
     summary["obstacles"] = [o.to_dict() for o in obstacles]
     xyz = np.concatenate([p[:, 1:4] for p in paths])
     task_model = TaskModel(fitted, specs, frames, image, name=ds.name, yaw_order=yaw_order,
@@ -399,84 +334,6 @@ def _choose_timing(paths, held_out: dict, timing: Optional[str]) -> dict:
     return choose_timing(np.stack(paths), held_out)
 
 
-def _find_obstacles(paths, poses, specs, held_out, candidates) -> tuple:
-    """The candidates the demonstrations kept out of (``genlfd::judge_keep_out``): each
-    demonstration is reproduced by the model fitted without it, and a candidate whose circle two
-    of those held-out paths enter, wider than the object's own keypoints, and whose keep-out does
-    not make them measurably worse becomes an :class:`Obstacle` (the rule: keep_out.hpp). A
-    candidate that stood beside every path is kept out like such an obstacle where the teacher's
-    way round it would meet it (``genlfd::clearance_like``; ``like`` in its table row).
-
-    ``held_out``: the held-out reproductions (:func:`_held_out`, timed as the model is).
-    ``candidates``: (FrameSpec, centre in the lead frame, lead poses (M, 3) with NaN rows where it is
-    not seen, top, extent: how far its keypoints reach from the centre) each. Returns
-    (obstacles, a table of every candidate's evidence for the summary, the detours to look for:
-    (demonstration index, a kept obstacle's world centre there, its radius, its top))."""
-    if not candidates:
-        return [], [], []
-    K = _genlfd.keep_out
-    held = [np.ascontiguousarray(h[:, 1:4]) for h in held_out]
-    demos = [np.ascontiguousarray(p[:, 1:4]) for p in paths]
-    judged, table, detours = [], [], []
-    for spec, centre, leads, top, extent in candidates:
-        origin = K.KeepOut([float(v) for v in centre], 0.0)
-        centres = [origin.world_centre(lead) if np.all(np.isfinite(lead)) else np.full(2, np.nan) for lead in leads]
-        e = K.judge_keep_out(demos, held, centres, top, extent)
-        judged.append(e)
-        table.append({"frame": spec.name, "kept": bool(e.kept), "clearance_m": float(e.clearance),
-                      "extent_m": float(extent), "seen_in": int(np.isfinite(leads[:, 0]).sum()),
-                      "top_m": float(top) if np.isfinite(top) else None, "in_the_way": list(e.in_the_way),
-                      "held_out_d_total": float(e.mean_without), "with_keep_out": float(e.mean_with),
-                      "held_out_standard_error": float(e.standard_error), "like": None})
-        if e.kept:
-            detours += [(m, centres[m], float(e.clearance), float(top)) for m in range(len(paths))]
-    found = []
-    for (spec, centre, _, top, _), e, row in zip(candidates, judged, table):
-        if e.kept:
-            found.append(Obstacle(spec, tuple(float(v) for v in centre), float(e.clearance), float(top),
-                                  tuple(float(v) for v in e.side)))
-            continue
-        # Beside every path, so judged on no evidence: kept out like the obstacle that asks the
-        # most room of it, if any does (genlfd::clearance_like).
-        like = max(((K.clearance_like(e, o), i) for i, o in enumerate(judged)), default=(0.0, -1))
-        if like[0] > 0:
-            o = judged[like[1]]
-            row.update(kept=True, clearance_m=float(like[0]), like=table[like[1]]["frame"])
-            found.append(Obstacle(spec, tuple(float(v) for v in centre), float(like[0]), float(top),
-                                  tuple(float(v) for v in o.side)))
-    return found, table, detours
-
-
-def _top(heights, members) -> float:
-    """An object's top: the median over the images it is seen in of its highest keypoint
-    (``heights`` (M, n) with NaN where a keypoint is not seen; None without depth: unknown, inf)."""
-    if heights is None:
-        return float("inf")
-    h = heights[:, members]
-    seen = np.isfinite(h).any(axis=1)
-    return float(np.median(np.nanmax(h[seen], axis=1)))
-
-
-def _without_detours(paths, detours) -> list:
-    """Copies of ``paths`` (t, x, y, z, then any columns) whose detours round the kept obstacles
-    are straightened (``genlfd::straighten_detour``; ``detours`` as :func:`_find_obstacles`
-    returns them) and timed as the teacher would have timed the straight path
-    (``genlfd::retime_reshaped``), and the indices of the paths that had one."""
-    out = [np.array(p, float) for p in paths]
-    moved = set()
-    for m, centre, radius, top in detours:
-        if not np.all(np.isfinite(centre)):  # the obstacle was not seen in that scene
-            continue
-        out[m][:, 1:4], n = _genlfd.keep_out.straighten_detour(np.ascontiguousarray(out[m][:, 1:4]), centre, radius,
-                                                               top)
-        if n:
-            moved.add(m)
-    for m in moved:
-        out[m][:, 1:] = _genlfd.timing.retime_reshaped(np.ascontiguousarray(paths[m][:, 1:4], float),
-                                                             np.ascontiguousarray(out[m][:, 1:]))
-    return out, sorted(moved)
-
-
 def _refuse_identical(paths, tr, folder) -> None:
     """Demonstrations that repeat one path in one scene teach nothing about how the path depends
     on the scene; a model fitted to them looks perfect and fails everywhere else."""
@@ -485,136 +342,6 @@ def _refuse_identical(paths, tr, folder) -> None:
     if len(same) == len(paths):
         raise InvalidInput(f"{folder}: the {len(paths)} training demonstrations {list(tr.indices)} are all the same "
                            "path; record each one in a scene with the objects moved")
-
-
-@dataclass
-class _FrameChoice:
-    """The relevant frames of one candidate lead set: their specs and poses (M x (P, 3)), whether
-    their orientations were chosen with them, the summary entries, and the held-out (cost, standard
-    error) of the choice in metres when it was judged leave-one-out."""
-
-    specs: list
-    poses: list
-    decided: bool
-    info: dict
-    score: Optional[tuple] = None
-
-
-def _relevant_frames(paths, all_poses, specs, k, frame_model: str, n_components: int, seed: int,
-                     memo: Optional[dict] = None, scoring: Scoring = AS_REGRESSED) -> _FrameChoice:
-    """The relevant frames among ``specs`` (GENLFD.md 8 and :func:`genlfd.orientation.choose_frames`).
-
-    ``k``: None (one or :data:`DEFAULT_RELEVANT`, leave-one-out), an integer, or "auto" (the
-    in-sample search decides). Held-out judgement needs the plain model and >= 3 demonstrations."""
-    info: dict = {}
-    if k is not None and k != "auto" and k > len(specs):
-        raise InvalidInput(f"n_relevant {k} is more than the {len(specs)} candidate frames found "
-                           f"({', '.join(s.name for s in specs)}); ask for at most {len(specs)} or 'auto'")
-    demos = _demonstrations(paths, all_poses, specs)
-    decided, score = False, None  # orientations chosen together with the relevant frames
-    chosen_k = k is None  # how many frames is chosen too: one or two, leave-one-out
-    if chosen_k:
-        k = min(DEFAULT_RELEVANT, len(specs))
-    if k == "auto" or k < len(specs) or chosen_k:
-        pool = None
-        joint = frame_model == "tpgmm" and k != "auto" and len(paths) >= 3
-        if not (joint and comb(len(specs), k) <= MAX_JOINT_SUBSETS):
-            pool = _in_sample_search(demos, specs, k, n_components, seed, info, widen=joint)
-            if not joint:
-                specs, all_poses = [specs[i] for i in pool], [p[pool] for p in all_poses]
-                info["relevant"] = [{"frame": s.name} for s in specs]
-        if joint:
-            rel, specs, table = choose_frames(np.stack(paths), np.stack(all_poses), specs,
-                                              ("at most", k) if chosen_k else k, n_components, seed, candidates=pool,
-                                              memo=memo, scoring=scoring)
-            all_poses = [p[rel] for p in all_poses]
-            info["frame_choice"] = table
-            info["relevant"] = [{"frame": s.name} for s in specs]
-            decided = True
-            names = [s.name for s in specs]
-            row = next(r for r in table if r["frames"] == names)
-            if np.isfinite(row["loo_cost_m"]):
-                score = (row["loo_cost_m"], row["loo_se_m"])
-    return _FrameChoice(list(specs), list(all_poses), decided, info, score)
-
-
-def _kept_groups(cand, groups, min_group_size: int, complete: bool = True) -> list:
-    """The groups of >= ``min_group_size`` members whose leads are candidates, at most
-    :data:`MAX_LEADS`, strongest lead first: those seen in every image (``complete``, the
-    candidates for the relevant frames) or those that are not (candidates for obstacles only)."""
-    keep = [g for g in range(groups.n_groups) if groups.sizes[g] >= min_group_size and groups.complete[g] == complete]
-    return sorted(keep, key=lambda g: -cand.mean_responses[groups.leads[g]])[:MAX_LEADS]
-
-
-def _image_leads(cand, groups, min_group_size: int, hand_poses) -> Optional[tuple]:
-    """The lead frames (specs, M x (P, 3) poses) of the groups of >= ``min_group_size`` members,
-    at most :data:`MAX_LEADS` by response, plus the hand; None when no group is that large."""
-    keep = _kept_groups(cand, groups, min_group_size)
-    if not keep:
-        return None
-    lead_poses = groups.lead_poses(keep)  # (M, G, 3)
-    specs = [FrameSpec(f"g{g}", "group", group=g) for g in keep]
-    all_poses = [lead_poses[m] for m in range(lead_poses.shape[0])]
-    if hand_poses is not None:
-        specs.append(FrameSpec("hand", "hand", oriented=True))
-        all_poses = [np.vstack([p, h[None]]) for p, h in zip(all_poses, hand_poses)]
-    return specs, all_poses
-
-
-def _choose_group_size(cand, groups, hand_poses, requested: Optional[int], judge, folder) -> tuple:
-    """The smallest group a lead may come from: ``requested``, or each of
-    :data:`genlfd.model_choice.GROUP_SIZES` whose leads differ, judged by the held-out error of the
-    relevant frames ``judge(specs, poses)`` chooses among them (one-standard-error rule towards
-    larger groups). Returns (the chosen :class:`_FrameChoice`, its leads' specs, the choice)."""
-    from genlfd.model_choice import GROUP_SIZES, choose_group_size
-
-    sizes = [int(requested)] if requested is not None else list(GROUP_SIZES)
-    options = []
-    for size in sizes:
-        leads = _image_leads(cand, groups, size, hand_poses)
-        if leads is not None and not (options and [s.name for s in leads[0]] == [s.name for s in options[-1][1]]):
-            options.append((size, *leads))
-    if not options:
-        raise InvalidInput(f"{folder}: no object found in the training images ({cand.n_frames} candidate frames, "
-                           f"none in a group of >= {min(sizes)}); are the demonstration images of one scene?")
-    rows, judged = [], []
-    for size, specs, poses in options:
-        try:
-            result = judge(specs, poses)
-        except InvalidInput as e:  # e.g. fewer leads than --n-relevant asks for: that size is out
-            if len(options) == 1:
-                raise
-            rows.append({"min_group_size": size, "leads": len(specs), "loo_cost_m": None, "loo_se_m": None,
-                         "error": str(e)})
-            continue
-        cost, se = result.score if result.score is not None else (None, None)
-        rows.append({"min_group_size": size, "leads": len(specs), "relevant": [s.name for s in result.specs],
-                     "loo_cost_m": cost, "loo_se_m": se})
-        judged.append((size, specs, result))
-        if result.score is None:  # not judged held out (n_relevant "auto" or all leads, < 3 demos): nothing to compare
-            break
-    if not judged:
-        raise InvalidInput(rows[-1]["error"])
-    by, why = "option", f"--min-group-size {requested}"
-    if requested is None:
-        if len(options) == 1:
-            by = "default"
-            why = (f"every group has at least {options[0][0]} members" if options[0][0] == sizes[0] else
-                   f"no group has {sizes[0]} or more members") + ", so the leads are the same either way"
-        elif judged[0][2].score is None:
-            by, why = "default", "the relevant frames were not judged on held-out demonstrations"
-        elif len(judged) == 1:
-            by, why = "default", f"only groups of >= {judged[0][0]} give enough leads ({rows[0].get('error', '')})"
-        elif all(j[2].score is not None for j in judged):
-            best = choose_group_size([r for r in rows if r["loo_cost_m"] is not None])
-            by = "leave-one-out"
-            why = ("held-out error of the relevant frames chosen among each size's leads; the largest groups "
-                   f"within one standard error of the best: {best['min_group_size']}")
-            judged = [j for j in judged if j[0] == best["min_group_size"]]
-        else:
-            by, why = "default", "the relevant frames were not judged on held-out demonstrations"
-    size, specs, result = judged[0]
-    return result, specs, {"value": int(size), "by": by, "why": why, "table": rows}
 
 
 def _choose_model(paths: np.ndarray, poses: np.ndarray, specs, model: Optional[str], n_components: Optional[int],
@@ -659,59 +386,9 @@ def _choose_model(paths: np.ndarray, poses: np.ndarray, specs, model: Optional[s
     return kind, int(k), ring_specs(specs, anchored) if kind == "ring" else specs, out
 
 
-def _in_sample_search(demos, specs, k, n_components: int, seed: int, summary: dict, widen: bool) -> list:
-    """The relevant-frame search of GENLFD.md section 8 on the training demonstrations. Returns
-    its choice, widened by the two next-best frames when the leave-one-out choice follows
-    (:func:`genlfd.orientation.choose_frames` then decides among them)."""
-    import genlfd
-    from genlfd.relevance import RelevantFrameSearch, SubsetReproducer
-
-    full = genlfd.TPGMM(n_components=n_components, random_state=seed).fit(
-        demos, genlfd.DataLayout.planar(extra=("z", "g")))
-    method = _search_method(len(specs), k, len(demos))
-    search = RelevantFrameSearch(n_relevant=k, method=method, random_state=seed).fit(full, demos)
-    rep = SubsetReproducer(full, demos)
-    rel = sorted(int(i) for i in search.relevant_)
-    summary["relevance_method"] = method
-    summary["all_frames_cost"] = float(rep.mean_cost(list(range(len(specs)))))
-    summary["relevant_search"] = [{"frame": specs[i].name, "policy": float(search.policy_[i]),
-                                   "cost_alone": float(rep.mean_cost([i]))} for i in rel]
-    summary["relevant_cost"] = float(search.cost_)
-    if search.n_relevant_costs_ is not None:
-        summary["n_relevant_costs"] = [float(c) for c in search.n_relevant_costs_]
-    if not widen:
-        return rel
-    score = np.asarray(search.policy_, float)
-    order = np.argsort(score if method == "exhaustive" else -score, kind="stable")  # exhaustive: a cost
-    extra = [int(i) for i in order if int(i) not in rel][:2]
-    return sorted(rel + extra) if len(specs) > k else rel
-
-
-def _search_method(n_frames: int, n_relevant, n_demos: int) -> str:
-    """The exact search when it costs no more reproductions than the RL search's budget
-    (GENLFD.md section 8: 10 P nbRelev iterations of one reproduction each; the exhaustive search
-    reproduces every demonstration for each of C(P, nbRelev) subsets), else RL. With a few leads
-    the RL policy barely moves from uniform in its budget, so its choice is a coin toss there."""
-    from math import comb
-
-    k = 3 if n_relevant == "auto" else int(n_relevant)
-    return "exhaustive" if comb(n_frames, k) * n_demos <= 10 * n_frames * k else "rl"
-
-
 def _with_yaw(path: np.ndarray, yaw, yaw_order: int) -> np.ndarray:
     """The model's data for one path: t, x, y, z, g, then (cos n yaw, sin n yaw)."""
     return np.column_stack([path, np.cos(yaw_order * yaw), np.sin(yaw_order * yaw)])
-
-
-def _hand_poses(tr) -> Optional[np.ndarray]:
-    try:
-        from genlfd.hands import hand_frames
-    except ImportError:  # a build without genlfd::vision
-        return None
-    found = hand_frames(tr.images, tr.camera)
-    if any(f is None for f in found):
-        return None
-    return np.array([[f[0], f[1], f[3]] for f in found])
 
 
 def regress(task_model: TaskModel, lead_poses, t=None, obstacles=None) -> np.ndarray:

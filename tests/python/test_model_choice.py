@@ -247,12 +247,12 @@ class _Candidates:
 def _group_choice(sizes, costs, requested=None):
     """The choice for groups of ``sizes`` when the relevant frames judged among a lead set score
     ``costs[names of the leads]`` = (held-out error, standard error)."""
-    from genlfd.pipeline import _choose_group_size, _FrameChoice
+    from genlfd.frame_choice import FrameChoice, choose_leads
 
     def judge(specs, poses):
-        return _FrameChoice(specs, poses, True, {}, costs.get(tuple(s.name for s in specs)))
+        return FrameChoice(specs, poses, True, {}, costs.get(tuple(s.name for s in specs)))
 
-    _, leads, choice = _choose_group_size(_Candidates(len(sizes)), _Groups(sizes), None, requested, judge, "f")
+    _, leads, choice = choose_leads(_Candidates(len(sizes)), _Groups(sizes), None, requested, judge, "f")
     return [s.name for s in leads], choice
 
 
@@ -278,13 +278,13 @@ def test_an_unjudged_lead_set_ends_the_group_size_choice():
     """Without a held-out judgement of groups of >= 2 (``--n-relevant auto``, all leads asked for)
     there is nothing to compare singletons with: they are not judged at all."""
     judged = []
-    from genlfd.pipeline import _choose_group_size, _FrameChoice
+    from genlfd.frame_choice import FrameChoice, choose_leads
 
     def judge(specs, poses):
         judged.append(len(specs))
-        return _FrameChoice(specs, poses, False, {}, None)
+        return FrameChoice(specs, poses, False, {}, None)
 
-    _, leads, choice = _choose_group_size(_Candidates(2), _Groups([3, 1]), None, None, judge, "f")
+    _, leads, choice = choose_leads(_Candidates(2), _Groups([3, 1]), None, None, judge, "f")
     assert judged == [1] and [s.name for s in leads] == ["g0"]
     assert (choice["value"], choice["by"]) == (2, "default") and "not judged" in choice["why"]
 

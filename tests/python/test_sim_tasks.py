@@ -224,7 +224,8 @@ def test_an_obstacle_missing_from_a_training_image_is_still_found_from_the_camer
     demonstrations. Its partly seen frames (genlfd/matching.hpp) make a group, and training keeps
     out of it, beside the other obstacle, while the relevant frames stay on the cube and the box."""
     from genlfd.demos import load_demonstrations
-    from genlfd.pipeline import image_candidates, train
+    from genlfd.frame_choice import image_candidates
+    from genlfd.pipeline import train
     from genlfd.sim.teacher import record_demonstrations
 
     folder = tmp_path / "demos"

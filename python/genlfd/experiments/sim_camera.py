@@ -87,7 +87,7 @@ def _train(scene, task, seed: int, n_train: int, distractors: bool):
         looks.append(_look(scene))
     cam = scene.camera
     frames = CandidateFrames.from_images([b for b, _, _ in looks], cam, "sift")
-    for m, (_, depth, _) in enumerate(looks):  # as genlfd.pipeline.image_candidates: keypoints at their depth
+    for m, (_, depth, _) in enumerate(looks):  # as genlfd.frame_choice.image_candidates: keypoints at their depth
         kf = cam.keypoint_frames(frames.pixels[m], frames.keypoint_angles_deg[m], depth_image=depth)
         frames.positions[m], frames.angles[m] = kf[:, :2], kf[:, 3]
     groups = frames.group("tolerance")
