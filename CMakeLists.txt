@@ -77,6 +77,7 @@ add_library(genlfd STATIC
   cpp/src/metrics.cpp
   cpp/src/keep_out.cpp
   cpp/src/timing.cpp
+  cpp/src/smoothness.cpp
 )
 add_library(genlfd::genlfd ALIAS genlfd)
 target_include_directories(genlfd PUBLIC
@@ -123,6 +124,7 @@ if(GENLFD_BUILD_PYTHON)
     cpp/bindings/metrics.cpp
     cpp/bindings/keep_out.cpp
     cpp/bindings/timing.cpp
+    cpp/bindings/smoothness.cpp
     cpp/bindings/rings.cpp
     cpp/bindings/convert.cpp
     cpp/bindings/tpgmm.cpp

@@ -22,6 +22,7 @@ void bind_relevance(py::module_& m);
 void bind_metrics(py::module_& m);
 void bind_keep_out(py::module_& m);
 void bind_timing(py::module_& m);
+void bind_smoothness(py::module_& m);
 void bind_rings(py::module_& m);
 void bind_camera(py::module_& m);
 void bind_pose(py::module_& m);           // SE(2) poses

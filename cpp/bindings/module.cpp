@@ -8,6 +8,7 @@ PYBIND11_MODULE(_genlfd, m) {
   genlfd::bindings::bind_metrics(m);
   genlfd::bindings::bind_keep_out(m);
   genlfd::bindings::bind_timing(m);
+  genlfd::bindings::bind_smoothness(m);
   genlfd::bindings::bind_tpgmm(m);
   genlfd::bindings::bind_camera(m);
   genlfd::bindings::bind_pose(m);

@@ -127,19 +127,21 @@ void bind_task_model(py::module_& root) {
       .def(py::init([](const py::object& model, std::vector<FrameSpec> frames, int yaw_order,
                        std::optional<ImageFrameSet> image, std::string name, std::string info_json,
                        std::optional<Workspace> workspace, std::vector<Obstacle> obstacles,
-                       const std::string& yaw_fusion, const std::string& timing) {
+                       const std::string& yaw_fusion, const std::string& timing,
+                       std::optional<Smoothness> smoothness) {
              TaskGMM gmm = py::isinstance<RingTPGMM>(model) ? TaskGMM(model.cast<RingTPGMM>())
                                                              : TaskGMM(model.cast<TPGMM>());
              return TaskModel(std::move(gmm), std::move(frames), yaw_order, std::move(image), std::move(name),
                               std::move(info_json), std::move(workspace), std::move(obstacles),
-                              yaw_fusion_from_string(yaw_fusion), timing_from_string(timing));
+                              yaw_fusion_from_string(yaw_fusion), timing_from_string(timing), smoothness);
            }),
            py::arg("model"), py::arg("frames"), py::arg("yaw_order"), py::arg("image"), py::arg("name") = "",
            py::arg("info_json") = "{}", py::arg("workspace") = py::none(),
            py::arg("obstacles") = std::vector<Obstacle>{}, py::arg("yaw_fusion") = "apart",
-           py::arg("timing") = "as-regressed")
+           py::arg("timing") = "as-regressed", py::arg("smoothness") = py::none())
       .def_property_readonly("yaw_fusion", [](const TaskModel& t) { return to_string(t.yaw_fusion()); })
       .def_property_readonly("timing", [](const TaskModel& t) { return to_string(t.timing()); })
+      .def_property_readonly("smoothness", &TaskModel::smoothness)
       .def_property_readonly("workspace", &TaskModel::workspace)
       .def_property_readonly("obstacles", &TaskModel::obstacles)
       .def_static("load", &TaskModel::load, py::arg("path"))

@@ -31,6 +31,7 @@ from genlfd.relevance import RelevantFrameSearch, SubsetReproducer, choose_n_rel
 from genlfd import metrics
 from genlfd.anchor import orientation_free_anchor
 from genlfd.orientation import choose_orientations
+from genlfd.smoothness import Smoothness, estimate_smoothness, smooth_path
 
 # Cameras and demonstration folders (I/O).
 from genlfd.camera import Camera
@@ -61,12 +62,14 @@ __all__ = [
     "Pose2",
     "RelevantFrameSearch",
     "RingTPGMM",
+    "Smoothness",
     "SubsetReproducer",
     "TPGMM",
     "TaskModel",
     "__version__",
     "choose_n_relevant",
     "choose_orientations",
+    "estimate_smoothness",
     "gaussian_product",
     "gmr",
     "load_demonstrations",
@@ -74,6 +77,7 @@ __all__ = [
     "metrics",
     "orientation_free_anchor",
     "reproduce_subset",
+    "smooth_path",
 ]
 
 # Image frames and hands need genlfd::vision (OpenCV), which a build may leave out

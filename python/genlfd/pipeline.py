@@ -20,6 +20,7 @@ from genlfd.frame_spec import COLUMNS, FrameSpec, ImageFrames
 from genlfd.held_out import Scoring
 from genlfd.obstacle_choice import find_obstacles, group_candidates, known_candidates, without_detours
 from genlfd.orientation import choose_orientations, yaw_order as choose_yaw_order
+from genlfd.smoothness import estimate_smoothness
 from genlfd.task_model import TaskModel
 
 # K when it is not chosen (fewer than 3 training demonstrations) and while the relevant frames are
@@ -278,10 +279,15 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
             model_paths, summary["straightened"] = without_detours(data, detours)
             fitted = fit(model, demonstrations(model_paths, poses, specs, yaw_order), n_components, seed, yaw_order)
     summary["obstacles"] = [o.to_dict() for o in obstacles]
+    # How smoothly the teacher moved, from the paths the model learns (t, x, y, z): the reproduction
+    # is the most probable path under it and GMR's per-step Gaussians (genlfd/smoothness.hpp).
+    smoothness = estimate_smoothness([np.asarray(p, float)[:, :4] for p in model_paths])
+    summary["smoothness"] = None if smoothness is None else {
+        "noise_sd_m": smoothness.noise_sd, "acceleration_rate_m2_s3": smoothness.acceleration_rate}
     xyz = np.concatenate([p[:, 1:4] for p in paths])
     task_model = TaskModel(fitted, specs, frames, image, name=ds.name, yaw_order=yaw_order,
                            workspace=(xyz.min(axis=0), xyz.max(axis=0)), obstacles=obstacles,
-                           timing=choices["timing"]["value"])
+                           timing=choices["timing"]["value"], smoothness=smoothness)
     summary["orientation_less"] = {s.name: not s.oriented for s in specs}
     summary["anchors_m"] = {s.name: [float(v) for v in s.anchor] for s in specs if not s.oriented}
     d = []

@@ -23,6 +23,7 @@ import numpy as np
 from genlfd import _genlfd
 from genlfd.errors import InvalidInput, ModelFormatError
 from genlfd.frame_spec import COLUMNS, YAW_COLUMNS, FrameSpec, ImageFrames, Obstacle
+from genlfd.smoothness import Smoothness
 
 FORMAT = _genlfd.vision.TASK_MODEL_FORMAT
 VERSION = _genlfd.vision.TASK_MODEL_VERSION
@@ -62,11 +63,16 @@ class TaskModel:
         How the regressed path is timed (``genlfd::Timing``): at the regression's times, or
         re-timed to move at constant speed, as the demonstrations' teacher did; ``train`` chooses
         it (:func:`genlfd.model_choice.choose_timing`).
+    smoothness : genlfd.Smoothness, optional
+        How smoothly the demonstrations moved (:func:`genlfd.estimate_smoothness`); the path is
+        then the most probable one under GMR's per-step Gaussians and it
+        (:func:`genlfd.smooth_path`). None: GMR's per-step means. ``train`` estimates it.
     """
 
     def __init__(self, model, frames: Sequence[FrameSpec], source: str, image: Optional[ImageFrames] = None,
                  info: Optional[dict] = None, name: str = "", yaw_order: int = 0, workspace=None,
-                 obstacles: Sequence[Obstacle] = (), yaw_fusion: str = "apart", timing: str = "as-regressed"):
+                 obstacles: Sequence[Obstacle] = (), yaw_fusion: str = "apart", timing: str = "as-regressed",
+                 smoothness: Optional[Smoothness] = None):
         if source not in SOURCES:
             raise InvalidInput(f"source must be one of {SOURCES}, got {source!r}")
         if source == "image" and image is None:
@@ -77,6 +83,8 @@ class TaskModel:
             raise InvalidInput(f"yaw_fusion must be one of {YAW_FUSIONS}, got {yaw_fusion!r}")
         if timing not in TIMINGS:
             raise InvalidInput(f"timing must be one of {TIMINGS}, got {timing!r}")
+        if smoothness is not None and not isinstance(smoothness, Smoothness):
+            raise InvalidInput(f"smoothness must be a genlfd.Smoothness or None, got {type(smoothness).__name__}")
         if int(model.n_frames_) != len(frames):
             raise InvalidInput(f"the model has {model.n_frames_} frames but {len(frames)} frame specifications")
         self.model = model
@@ -90,6 +98,7 @@ class TaskModel:
         self.obstacles = list(obstacles)
         self.yaw_fusion = yaw_fusion
         self.timing = timing
+        self.smoothness = smoothness
         self._core = None
 
     @property
@@ -105,7 +114,8 @@ class TaskModel:
         workspace = _genlfd.vision.Workspace(*self.workspace) if self.workspace is not None else None
         return _genlfd.vision.TaskModel(self.model.core_, [f.to_core() for f in self.frames], self.yaw_order, image,
                                         self.name, _info_json(self.info), workspace,
-                                        [o.to_core() for o in self.obstacles], self.yaw_fusion, self.timing)
+                                        [o.to_core() for o in self.obstacles], self.yaw_fusion, self.timing,
+                                        self.smoothness)
 
     @property
     def kind(self) -> str:
@@ -179,7 +189,7 @@ class TaskModel:
         workspace = (core.workspace.lo, core.workspace.hi) if core.workspace is not None else None
         out = cls(model, [FrameSpec.from_core(f) for f in core.frames], "image" if image is not None else "known",
                   image, json.loads(core.info_json), core.name, core.yaw_order, workspace,
-                  [Obstacle.from_core(o) for o in core.obstacles], core.yaw_fusion, core.timing)
+                  [Obstacle.from_core(o) for o in core.obstacles], core.yaw_fusion, core.timing, core.smoothness)
         out._core = core
         return out
 

@@ -317,6 +317,62 @@ TEST_CASE("a model timed at constant speed moves at constant speed, files keep t
   CHECK_THROWS_WITH(TaskModel::from_bytes(join(header, arrays)), Contains("timing"));
 }
 
+TEST_CASE("a model with the demonstrations' smoothness reproduces their most probable path, files keep it") {
+  const TaskModel plain = known_model();
+  const Smoothness smooth{0.01, 0.05};
+  const TaskModel smoothed(plain.model(), plain.frames(), 0, std::nullopt, "two-frame", "{}", std::nullopt, {},
+                           YawFusion::Apart, Timing::AsRegressed, smooth);
+  const std::map<std::string, Eigen::Vector3d> scene{{"start", {0.02, -0.01, 0.3}}, {"goal", {1.0, 0.05, -0.2}}};
+  const TaskPath a = plain.reproduce(plain.given(scene)), s = smoothed.reproduce(smoothed.given(scene));
+  // Independently of smooth_path's solver: the smoothed x-y-z has less summed squared second
+  // difference than GMR's means, and a lower value of the objective it minimises; the gripper and
+  // the times are untouched.
+  const Eigen::Index T = a.values.rows(), O = static_cast<Eigen::Index>(std::sqrt(a.covariances.rows()));
+  const Eigen::RowVectorXd t = a.values.col(0).transpose();
+  auto objective = [&](const Eigen::MatrixXd& x) {
+    double data = 0, prior = 0, roughness = 0;
+    for (Eigen::Index i = 0; i < T; ++i) {
+      const Eigen::Matrix3d cov = Eigen::Map<const Eigen::MatrixXd>(a.covariances.col(i).data(), O, O).topLeftCorner<3, 3>();
+      const Eigen::Vector3d e = (x.row(i) - a.values.row(i).segment(1, 3)).transpose();
+      data += e.dot(cov.ldlt().solve(e));
+    }
+    for (Eigen::Index i = 1; i + 1 < T; ++i) {
+      const double h0 = t(i) - t(i - 1), h1 = t(i + 1) - t(i);
+      const Eigen::RowVector3d acc = 2 / (h0 + h1) * ((x.row(i + 1) - x.row(i)) / h1 - (x.row(i) - x.row(i - 1)) / h0);
+      prior += (h0 + h1) / 2 * acc.squaredNorm() / smooth.acceleration_rate;
+      roughness += acc.squaredNorm();
+    }
+    return std::pair{data + prior, roughness};
+  };
+  const auto [obj_a, rough_a] = objective(a.values.middleCols(1, 3));
+  const auto [obj_s, rough_s] = objective(s.values.middleCols(1, 3));
+  CHECK(obj_s < obj_a);
+  CHECK(rough_s < 0.5 * rough_a);
+  CHECK(s.values.col(0) == a.values.col(0));
+  CHECK(s.values.col(4) == a.values.col(4));
+  CHECK(s.covariances == a.covariances);
+  CHECK(s.values != a.values);
+  const TaskModel back = TaskModel::from_bytes(smoothed.to_bytes());
+  REQUIRE(back.smoothness().has_value());
+  CHECK(back.smoothness()->acceleration_rate == smooth.acceleration_rate);
+  CHECK(back.reproduce(back.given(scene)).values == s.values);
+  auto [header, arrays] = split(smoothed.to_bytes());
+  CHECK(header["smoothness"]["noise_sd"] == 0.01);
+  auto edited = header;
+  edited.erase("smoothness");
+  const TaskModel old = TaskModel::from_bytes(join(edited, arrays));
+  CHECK_FALSE(old.smoothness().has_value());
+  CHECK(old.reproduce(old.given(scene)).values == a.values);
+  edited = header;
+  edited["smoothness"]["acceleration_rate"] = 0;
+  CHECK_THROWS_WITH(TaskModel::from_bytes(join(edited, arrays)), Contains("smoothness.acceleration_rate"));
+  edited["smoothness"] = "smooth";
+  CHECK_THROWS_WITH(TaskModel::from_bytes(join(edited, arrays)), Contains("smoothness"));
+  CHECK_THROWS_AS(TaskModel(plain.model(), plain.frames(), 0, std::nullopt, "x", "{}", std::nullopt, {}, YawFusion::Apart,
+                            Timing::AsRegressed, Smoothness{0.01, -1.0}),
+                  InvalidInput);
+}
+
 TEST_CASE("task model file: round trip byte for byte; truncation, edits and newer versions refused by name") {
   const TaskModel tm = known_model();
   const fs::path dir = fs::temp_directory_path() / ("genlfd-task-model-" + std::to_string(::getpid()));

@@ -142,18 +142,22 @@ def test_missing_object_raises_frame_not_found_naming_it(image_model, scenes):
 
 
 def test_regress_is_tp_gmr_of_the_core(known_model, scenes):
-    """The pipeline's path is the core's TP-GMR for the model frames of those lead poses: each at
-    its anchor in the lead's frame, with the lead's angle or none (orientation-less); time column
-    = the model grid."""
+    """The pipeline's path is the core's TP-GMR for the model frames of those lead poses (each at
+    its anchor in the lead's frame, with the lead's angle or none: orientation-less), under the
+    smoothness train learnt; the gripper as regressed; time column = the model grid."""
     tm, _, _ = known_model
     poses = [scenes.world_poses[VAL, int(n[-1])] for n in tm.frame_names]
     frames = []
     for spec, (x, y, a) in zip(tm.frames, poses):
         ox, oy = np.array([x, y]) + _rot(a) @ np.asarray(spec.anchor)
         frames.append(genlfd.Frame.planar(ox, oy, a if spec.oriented else 0.0))
-    means, _ = tm.model.reproduce(frames)
+    means, covariances = (np.asarray(a) for a in tm.model.reproduce(frames))
+    want = means[:, :3]
+    if tm.smoothness is not None:  # x-y-z made the most probable under the demonstrations' smoothness
+        want = genlfd.smooth_path(want, covariances[:, :3, :3], tm.model.time_grid_, tm.smoothness)
     path = regress(tm, poses)
-    np.testing.assert_allclose(path[:, 1:4], np.asarray(means)[:, :3])
+    np.testing.assert_allclose(path[:, 1:4], want)
+    np.testing.assert_allclose(path[:, 4], np.clip(means[:, 3], 0, 1))
     np.testing.assert_allclose(path[:, 0], tm.model.time_grid_)
 
 

@@ -75,7 +75,7 @@ def test_a_file_without_yaw_fusion_loads_fused_with_the_position_as_files_writte
     old = TaskModel.load(tmp_path / "old.model")
     assert old.yaw_fusion == "with-position"
     joint = TaskModel(tm.model, tm.frames, tm.source, tm.image, tm.info, tm.name, tm.yaw_order, tm.workspace,
-                      tm.obstacles, yaw_fusion="with-position", timing=tm.timing)
+                      tm.obstacles, yaw_fusion="with-position", timing=tm.timing, smoothness=tm.smoothness)
     np.testing.assert_array_equal(reproduce(old, image=scenes.images[-1])[0],
                                   reproduce(joint, image=scenes.images[-1])[0])
     header["yaw_fusion"] = "sum"

@@ -37,6 +37,7 @@
 #include "genlfd/localisation.hpp"
 #include "genlfd/matching.hpp"
 #include "genlfd/ring_tpgmm.hpp"
+#include "genlfd/smoothness.hpp"
 #include "genlfd/tpgmm.hpp"
 
 namespace genlfd {
@@ -157,10 +158,12 @@ public:
   /// @param obstacles objects every reproduction keeps out of (none in files written before them)
   /// @param yaw_fusion how the yaw is fused over the frames (no effect without a yaw)
   /// @param timing how reproduce() times the regressed path (timing.hpp)
+  /// @param smoothness how smoothly the demonstrations moved; reproduce() regresses the path
+  ///        under it (smooth_path()); none: GMR's per-step means, as files before it reproduce
   TaskModel(TaskGMM model, std::vector<FrameSpec> frames, int yaw_order, std::optional<ImageFrameSet> image,
             std::string name = "", std::string info_json = "{}", std::optional<Workspace> workspace = std::nullopt,
             std::vector<Obstacle> obstacles = {}, YawFusion yaw_fusion = YawFusion::Apart,
-            Timing timing = Timing::AsRegressed);
+            Timing timing = Timing::AsRegressed, std::optional<Smoothness> smoothness = std::nullopt);
 
   /// @throws ModelFormatError naming the file and what is wrong (missing, truncated, edited,
   ///         newer version, inconsistent parts); InvalidInput for a folder or a FIFO
@@ -179,7 +182,9 @@ public:
   ///         (an unknown name, or an image model)
   LocatedFrames given(const std::map<std::string, Eigen::Vector3d>& poses) const;
 
-  /// The TP-GMR path on the training time grid, or at times @p t (inside the trained range), kept
+  /// The TP-GMR path on the training time grid, or at times @p t (inside the trained range), made
+  /// the most probable under the demonstrations' smoothness (smooth_path(), x-y-z; not for times
+  /// that do not ascend), kept
   /// out of every obstacle found (keep_out(): a stretch entering a circle taken round it) and then
   /// re-timed so the way round takes the time it takes at the path's speed (retime_reshaped()),
   /// or, for a model timed at constant speed, so the whole path moves at constant speed
@@ -205,6 +210,7 @@ public:
   int yaw_order() const { return yaw_order_; }
   YawFusion yaw_fusion() const { return yaw_fusion_; }
   Timing timing() const { return timing_; }
+  const std::optional<Smoothness>& smoothness() const { return smoothness_; }
   bool image_frames() const { return image_.has_value(); }
   const std::optional<ImageFrameSet>& image() const { return image_; }
   const Camera& camera() const;  ///< @throws InvalidInput for a known-frame model
@@ -227,6 +233,7 @@ private:
   int yaw_order_ = 0;
   YawFusion yaw_fusion_ = YawFusion::Apart;
   Timing timing_ = Timing::AsRegressed;
+  std::optional<Smoothness> smoothness_;
   std::optional<ImageFrameSet> image_;
   std::string name_;
   std::string info_json_;

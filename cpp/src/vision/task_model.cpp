@@ -106,17 +106,22 @@ YawFusion yaw_fusion_from_string(const std::string& s) {
 
 TaskModel::TaskModel(TaskGMM model, std::vector<FrameSpec> frames, int yaw_order, std::optional<ImageFrameSet> image,
                      std::string name, std::string info_json, std::optional<Workspace> workspace,
-                     std::vector<Obstacle> obstacles, YawFusion yaw_fusion, Timing timing)
+                     std::vector<Obstacle> obstacles, YawFusion yaw_fusion, Timing timing,
+                     std::optional<Smoothness> smoothness)
     : model_(std::move(model)),
       frames_(std::move(frames)),
       yaw_order_(yaw_order),
       yaw_fusion_(yaw_fusion),
       timing_(timing),
+      smoothness_(smoothness),
       image_(std::move(image)),
       name_(std::move(name)),
       info_json_(std::move(info_json)),
       workspace_(std::move(workspace)),
       obstacles_(std::move(obstacles)) {
+  if (smoothness_ && !(std::isfinite(smoothness_->noise_sd) && smoothness_->noise_sd >= 0 &&
+                       std::isfinite(smoothness_->acceleration_rate) && smoothness_->acceleration_rate > 0))
+    throw InvalidInput("TaskModel: the smoothness needs a finite noise_sd >= 0 and a finite acceleration_rate > 0");
   if (yaw_order_ < 0 || yaw_order_ > 12) throw InvalidInput("yaw_order must be 0-12, got " + std::to_string(yaw_order_));
   if (workspace_ && !(workspace_->lo.allFinite() && workspace_->hi.allFinite() &&
                       (workspace_->lo.array() <= workspace_->hi.array()).all()))
@@ -427,10 +432,19 @@ TaskPath TaskModel::reproduce(const LocatedFrames& frames, const Eigen::RowVecto
   out.values.col(0) = t.transpose();
   out.values.middleCols(1, 4) = r.means.topRows(4).transpose();
   out.values.col(4) = out.values.col(4).cwiseMax(0.0).cwiseMin(1.0);
+  const bool ascending = (t.tail(t.size() - 1).array() > t.head(t.size() - 1).array()).all();
+  if (smoothness_ && ascending) {
+    // x, y, z under their own 3 x 3 blocks of GMR's covariances (the gripper's steps and the yaw
+    // are left as regressed: a gripper closes at once).
+    const Eigen::Index O = r.means.rows();
+    Eigen::MatrixXd xyz_cov(9, t.size());
+    for (Eigen::Index i = 0; i < t.size(); ++i)
+      xyz_cov.col(i) = Eigen::Map<const Eigen::MatrixXd>(r.covariances.col(i).data(), O, O).topLeftCorner<3, 3>().reshaped();
+    out.values.middleCols(1, 3) = smooth_path(r.means.topRows(3), xyz_cov, t.transpose(), *smoothness_).transpose();
+  }
   if (yaw_order_)
     for (Eigen::Index i = 0; i < t.size(); ++i) out.values(i, 5) = std::atan2(r.means(5, i), r.means(4, i)) / yaw_order_;
   const Eigen::MatrixXd straight = out.values.middleCols(1, 3);
-  const bool ascending = (t.tail(t.size() - 1).array() > t.head(t.size() - 1).array()).all();
   const bool kept_out = keep_out_obstacles(out.values, frames.obstacles) > 0;
   if ((kept_out || timing_ == Timing::ConstantSpeed) && t.size() >= 2 && ascending) {
     // The way round in the time the teacher would take (retime_reshaped()), or the whole path at

@@ -365,6 +365,8 @@ std::string TaskModel::to_bytes() const {
   doc["yaw_order"] = yaw_order_;
   doc["yaw_fusion"] = to_string(yaw_fusion_);
   doc["timing"] = to_string(timing_);
+  if (smoothness_)
+    doc["smoothness"] = {{"noise_sd", smoothness_->noise_sd}, {"acceleration_rate", smoothness_->acceleration_rate}};
   json frames = json::array();
   for (const auto& f : frames_) {
     json jf = {{"name", f.name}, {"kind", to_string(f.kind)}, {"oriented", f.oriented},
@@ -515,10 +517,20 @@ TaskModel TaskModel::from_bytes(const std::string& bytes, const std::string& sou
       r.fail("timing", "expected \"as-regressed\" or \"constant-speed\", got \"" + f + "\"");
     timing = timing_from_string(f);
   }
+  // Optional: files written before it reproduce GMR's per-step means, as they did.
+  std::optional<Smoothness> smoothness;
+  if (doc.contains("smoothness")) {
+    const json& s = doc["smoothness"];
+    if (!s.is_object()) r.fail("smoothness", "expected an object with noise_sd and acceleration_rate");
+    smoothness = Smoothness{r.number(r.key(s, "smoothness", "noise_sd"), "smoothness.noise_sd"),
+                            r.number(r.key(s, "smoothness", "acceleration_rate"), "smoothness.acceleration_rate")};
+    if (!(smoothness->noise_sd >= 0)) r.fail("smoothness.noise_sd", "expected a number >= 0");
+    if (!(smoothness->acceleration_rate > 0)) r.fail("smoothness.acceleration_rate", "expected a number > 0");
+  }
   try {
     return TaskModel(std::move(model), std::move(specs), yaw_order, std::move(image),
                      r.string(r.key(doc, "top level", "name"), "name"), training.dump(), std::move(workspace),
-                     std::move(obstacles), yaw_fusion, timing);
+                     std::move(obstacles), yaw_fusion, timing, smoothness);
   } catch (const InvalidInput& e) {
     throw ModelFormatError(source + ": " + e.what());
   }

@@ -122,6 +122,10 @@ def print_summary(s: dict) -> None:
     if "olf_flags" in s:
         print("frames: " + ", ".join(f"{k} {'OLF' if v else 'OF'}" for k, v in s["olf_flags"].items()))
     print_choices(s.get("choices", {}))
+    sm = s.get("smoothness")
+    print("smoothness: " + ("none learnt (the paths show no motion beyond their noise); GMR's per-step means" if sm is None else
+          f"noise {sm['noise_sd_m'] * 1000:.2f} mm, acceleration rate {sm['acceleration_rate_m2_s3']:.3g} m^2/s^3 "
+          "(restricted likelihood over the demonstrations); the path is the most probable under it and GMR's Gaussians"))
     print(f"training d_total {s['training_d_total'] * 1000:.2f} mm (mean over the training demonstrations, x-y)")
     print(f"wrote {s['model_file']}")
 

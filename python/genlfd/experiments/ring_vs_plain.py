@@ -3,7 +3,9 @@
 For each synthetic task (OF-OF, OF-OLF, OLF-OLF; generator defaults, M = 5, K = 4) and each
 training seed, a RingTPGMM is fitted (frames classified with a smoothed fit, paths reproduced with
 a converged unsmoothed one) and reproduced in new scenes drawn from the training distribution,
-once with rings and once without (the plain product of the same TP-GMM). Further rows measure
+once with rings and once without (the plain product of the same TP-GMM); each path is the most
+probable one under GMR's per-step Gaussians and the demonstrations' smoothness, as TaskModel
+reproduces (rows "per-step means": GMR's means alone, as before it). Further rows measure
 the alternatives: the ground-truth OLF flags (geometry without classification errors), the point
 rule (GENLFD.md 7: the ring point chosen against the other frames, the default before directed
 rings) with its own choices (GENLFD.md 7 as written: side rule nearest-plain, OF point nearest the
@@ -86,13 +88,14 @@ def run(args) -> dict:
     start = time.perf_counter()
     n_seeds, n_scenes = int(getattr(args, "seeds", 10)), int(getattr(args, "scenes", 10))
     from genlfd.rings import identify_olf
+    from genlfd.smoothness import estimate_smoothness as smoothness_of, smooth_path
 
     oracle = bool(getattr(args, "oracle", False))
-    methods = ("ring", "plain", "ring, true flags", "ring, turns flags", "point rule", "point rule, true flags",
+    methods = ("ring", "plain", "ring, per-step means", "plain, per-step means", "ring, true flags", "ring, turns flags", "point rule", "point rule, true flags",
                "point rule, section 7 as written", "point rule, nearest-plain", "point rule, OF point nearest mean",
                "point rule, lower-index", "point rule, majority-vote", "ring, K radius comps", "ring, smoothed fit",
                "ground truth") + (("expected path (oracle)", "geometric median (oracle)") if oracle else ())
-    results, flag_rate, turns_rate = {}, {}, {}
+    results, flag_rate, turns_rate, smoothnesses = {}, {}, {}, []
     for variant, truth in TRUTH.items():
         paths = {m: [] for m in methods}
         truths, flagged, flagged_turns, eps = [], [], [], None
@@ -110,6 +113,15 @@ def run(args) -> dict:
                                                    model.direction_models_)
             flagged_turns.append(turns_flags)
             flagged.append(model.olf_flags_.tolist())
+            # Every model's path is reproduced as TaskModel::reproduce does: the most probable path
+            # under GMR's per-step Gaussians and the training demonstrations' smoothness.
+            smoothness = smoothness_of(demos, task.layout)
+            grid = np.asarray(demos[0].path, float)[:, 0]
+            smoothnesses.append((smoothness.noise_sd, smoothness.acceleration_rate))
+
+            def path(reproduction, grid=grid, smoothness=smoothness):
+                return smooth_path(*reproduction, grid, smoothness)
+
             rng = np.random.default_rng(1000 + seed)
             oracle_rng = np.random.default_rng(2000 + seed)
             for _ in range(n_scenes):
@@ -120,26 +132,28 @@ def run(args) -> dict:
                     paths["expected path (oracle)"].append(mean)
                     paths["geometric median (oracle)"].append(median)
                 truths.append(clean)
-                paths["ring"].append(model.reproduce(frames)[0])
-                paths["plain"].append(model.reproduce(frames, rings=False)[0])
-                paths["ring, true flags"].append(exact.reproduce(frames)[0])
-                paths["ring, turns flags"].append(by_turns.reproduce(frames)[0])
+                paths["ring"].append(path(model.reproduce(frames)))
+                paths["plain"].append(path(model.reproduce(frames, rings=False)))
+                paths["ring, per-step means"].append(model.reproduce(frames)[0])
+                paths["plain, per-step means"].append(model.reproduce(frames, rings=False)[0])
+                paths["ring, true flags"].append(path(exact.reproduce(frames)))
+                paths["ring, turns flags"].append(path(by_turns.reproduce(frames)))
                 paths["ground truth"].append(clean[:, 1:])
-                paths["ring, K radius comps"].append(k_rings.reproduce(frames)[0])
+                paths["ring, K radius comps"].append(path(k_rings.reproduce(frames)))
                 model.set_params(ring_rule="point")
                 exact.set_params(ring_rule="point")
-                paths["point rule"].append(model.reproduce(frames)[0])
-                paths["point rule, true flags"].append(exact.reproduce(frames)[0])
+                paths["point rule"].append(path(model.reproduce(frames)))
+                paths["point rule, true flags"].append(path(exact.reproduce(frames)))
                 exact.set_params(ring_rule="directed")
                 for rule in ("nearest-plain", "lower-index", "majority-vote"):
                     model.set_params(side_rule=rule)
-                    paths[f"point rule, {rule}"].append(model.reproduce(frames)[0])
+                    paths[f"point rule, {rule}"].append(path(model.reproduce(frames)))
                 model.set_params(side_rule="nearest-previous", of_point="nearest-mean")
-                paths["point rule, OF point nearest mean"].append(model.reproduce(frames)[0])
+                paths["point rule, OF point nearest mean"].append(path(model.reproduce(frames)))
                 model.set_params(side_rule="nearest-plain")
-                paths["point rule, section 7 as written"].append(model.reproduce(frames)[0])
+                paths["point rule, section 7 as written"].append(path(model.reproduce(frames)))
                 model.set_params(side_rule="nearest-previous", of_point="nearest-previous", ring_rule="directed")
-                paths["ring, smoothed fit"].append(smoothed.reproduce(frames)[0])
+                paths["ring, smoothed fit"].append(path(smoothed.reproduce(frames)))
         results[variant] = {m: _metrics(paths[m], truths, eps) for m in methods}
         results[variant]["identical"] = bool(all(np.array_equal(a, b) for a, b in zip(paths["ring"], paths["plain"])))
         flag_rate[variant] = np.mean(flagged, axis=0).tolist()
@@ -158,6 +172,10 @@ def run(args) -> dict:
             rows.append([variant, m, r["reachability_pct"], th[0] if th[0] is not None else "-", r["smoothness"],
                          th[1] if th[1] is not None else "-", r["turns"], r["turns_2mm"], r["efficiency"], 1.0 / r["efficiency"],
                          *(round(r[k] * 1000, 1) for k in ("d_total", "d_start", "d_end"))])  # metres -> mm
+    sd, rate = np.median(np.array(smoothnesses), axis=0)
+    print(f"Paths: the most probable under GMR's per-step Gaussians and the demonstrations' smoothness "
+          f"(genlfd.estimate_smoothness; median over training sets: noise {sd * 100:.2f} cm, acceleration rate "
+          f"{rate:.3g} m^2/s^3), as TaskModel reproduces; rows 'per-step means': GMR's means alone")
     print(format_table(["task", "method", "reach %", "thesis", "smooth", "thesis", "turns", "turns>=2mm", "effic.", "1/effic.",
                         "d_total mm", "d_start mm", "d_end mm"], rows))
     for variant in TRUTH:
@@ -194,6 +212,7 @@ def run(args) -> dict:
                  "identical": results[variant]["identical"], "olf_flag_rate": flag_rate[variant],
                  "olf_flag_rate_turns": turns_rate[variant]}
         out["tasks"][variant] = entry
+    out["smoothness"] = {"noise_sd_m": float(sd), "acceleration_rate_m2_s3": float(rate)}
     out["goals"] = {name: ok for name, ok, _ in goals}
     out["seconds"] = round(elapsed, 2)
     return out
