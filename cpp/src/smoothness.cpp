@@ -41,10 +41,12 @@ void check_times(const Eigen::Ref<const Eigen::VectorXd>& t, const std::string& 
     if (!(t(i + 1) > t(i))) throw InvalidInput(what + ": the times must ascend (sample " + std::to_string(i + 1) + ")");
 }
 
-// One path's share of the restricted likelihood: its second differences z (T-2 x D) are
-// N(0, sigma^2 (rho Lambda + D D^T)) per column, Lambda = diag(1 / hbar).
+// The paths sampled at one time grid: their second differences z (T-2, one column per moving
+// coordinate of each path) are N(0, sigma^2 (rho Lambda + D D^T)) per column, Lambda =
+// diag(1 / hbar). Demonstrations usually share their grid, so one factorisation serves them all.
 struct Series {
-  Sparse ddt;               // D D^T
+  Eigen::VectorXd t;
+  Sparse ddt;                // D D^T
   Eigen::VectorXd inv_hbar;  // diag(Lambda)
   Eigen::MatrixXd z;
 };
@@ -65,23 +67,30 @@ std::optional<Smoothness> estimate_smoothness(const std::vector<Eigen::MatrixXd>
     if (!p.allFinite()) throw InvalidInput(what + " has a value that is not finite");
     check_times(p.col(0), what);
     if (p.rows() < 3) continue;
-    Series s;
-    Eigen::VectorXd hbar;
-    const Sparse d = second_differences(p.col(0), hbar);
-    s.ddt = d * Sparse(d.transpose());
-    s.inv_hbar = hbar.cwiseInverse();
     // A coordinate that never moves tells nothing of the noise or the motion (a photo's z that was
     // not recorded, an axis held still): its zero differences would shrink both estimates.
     std::vector<Eigen::Index> moving;
     for (Eigen::Index j = 1; j < p.cols(); ++j)
       if (!(p.col(j).array() == p(0, j)).all()) moving.push_back(j);
     if (moving.empty()) continue;
-    s.z = d * p(Eigen::all, moving);
-    step += hbar.sum();
-    steps += static_cast<double>(hbar.size());
+    auto same = std::find_if(series.begin(), series.end(), [&](const Series& s) { return s.t.size() == p.rows() && s.t == p.col(0); });
+    if (same == series.end()) {
+      Series s;
+      s.t = p.col(0);
+      series.push_back(std::move(s));
+      same = series.end() - 1;
+    }
+    Eigen::VectorXd hbar;
+    const Sparse d = second_differences(p.col(0), hbar);
+    if (same->ddt.size() == 0) same->ddt = d * Sparse(d.transpose()), same->inv_hbar = hbar.cwiseInverse();
+    const Eigen::MatrixXd z = d * p(Eigen::all, moving);
+    Eigen::MatrixXd joined(z.rows(), same->z.cols() + z.cols());
+    joined << same->z, z;
+    same->z = std::move(joined);
+    step += hbar.sum() * static_cast<double>(moving.size());
+    steps += static_cast<double>(hbar.size() * moving.size());
     scale = std::max(scale, p(Eigen::all, moving).cwiseAbs().maxCoeff());
-    z_max = std::max(z_max, (s.z.array().colwise() * hbar.array().square()).abs().maxCoeff());
-    series.push_back(std::move(s));
+    z_max = std::max(z_max, (z.array().colwise() * hbar.array().square()).abs().maxCoeff());
   }
   // A line in t (up to rounding) has no acceleration to learn.
   if (series.empty() || z_max <= 1e-12 * std::max(scale, 1e-300)) return std::nullopt;
@@ -99,7 +108,7 @@ std::optional<Smoothness> estimate_smoothness(const std::vector<Eigen::MatrixXd>
     for (const Series& s : series) {
       Sparse c = s.ddt;
       for (Eigen::Index i = 0; i < c.rows(); ++i) c.coeffRef(i, i) += rho * s.inv_hbar(i);
-      Eigen::SimplicialLDLT<Sparse> ldlt(c);
+      Eigen::SimplicialLDLT<Sparse, Eigen::Lower, Eigen::NaturalOrdering<int>> ldlt(c);  // banded: no fill
       if (ldlt.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
       logdet += static_cast<double>(s.z.cols()) * ldlt.vectorD().array().log().sum();
       quad += (s.z.array() * ldlt.solve(s.z).array()).sum();

@@ -62,6 +62,14 @@ TEST_CASE("estimate_smoothness: uneven steps, still coordinates and what cannot 
   REQUIRE(z.has_value());
   CHECK(z->noise_sd == Approx(base->noise_sd).epsilon(1e-9));
   CHECK(z->acceleration_rate == Approx(base->acceleration_rate).epsilon(1e-9));
+  // Paths of other lengths and time grids pool with the rest (each grid is factorised once): the
+  // noise is still found.
+  std::vector<Eigen::MatrixXd> mixed = paths;
+  for (size_t m = 0; m < mixed.size(); m += 2) mixed[m] = Eigen::MatrixXd(mixed[m].topRows(120));
+  mixed[1].col(0) *= 1.5;  // a slower teacher, as another grid
+  const auto pooled = estimate_smoothness(mixed);
+  REQUIRE(pooled.has_value());
+  CHECK(pooled->noise_sd == Approx(base->noise_sd).epsilon(0.1));
   // Time in other units: the rate scales as length^2 / time^3, the noise not at all.
   std::vector<Eigen::MatrixXd> ms;
   for (auto p : paths) ms.push_back((p.col(0) *= 1000, p));
