@@ -35,14 +35,16 @@ def max_missing(n_images: int) -> int:
     return n_images // 4
 
 
-def image_candidates(tr, detector: str = "sift", rule: str = "tolerance"):
+def image_candidates(tr, detector: str = "sift", rule: str = "tolerance", keypoints=None):
     """Candidate frames and groups of a training set (frames missing from up to
     :func:`max_missing` images among them); keypoints at their depth when every image has one.
+    ``keypoints``: the images' keypoints when already detected (one per image of ``tr``).
     Returns (frames, groups, use_depth, heights): heights (M, n) is each keypoint's world z with
     depth (NaN where not seen), None without."""
     from genlfd.frames_from_images import CandidateFrames
 
-    frames = CandidateFrames.from_images(tr.images, tr.camera, detector, max_missing=max_missing(len(tr)))
+    frames = CandidateFrames.from_images(tr.images, tr.camera, detector, max_missing=max_missing(len(tr)),
+                                         keypoints=keypoints)
     use_depth = tr.depth is not None and all(d is not None for d in tr.depth)
     heights = None
     if use_depth:

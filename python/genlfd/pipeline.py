@@ -158,11 +158,22 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
         frames = "image"
     if frames not in ("known", "image"):
         raise InvalidInput(f"frames must be 'known' or 'image', got {frames!r}")
+    detected: dict = {}  # demonstration index -> its image's keypoints, detected once for both uses below
+
+    def keypoints(subset) -> list:
+        from genlfd.frames_from_images.candidates import detect_keypoints
+
+        for index, image in zip(subset.indices, subset.images):
+            if index not in detected:
+                detected[index] = detect_keypoints(image, detector)
+        return [detected[index] for index in subset.indices]
+
     dropped = {}
     if frames == "image" and drop_inconsistent and len(ds) >= 3:
-        from genlfd.frames_from_images import check_consistency
+        from genlfd.frames_from_images import CandidateFrames, check_consistency
 
-        report = check_consistency(ds, detector=detector)
+        every_image = CandidateFrames.from_images(ds.images, ds.camera, detector, keypoints=keypoints(ds)).group()
+        report = check_consistency(ds, every_image, detector=detector)
         dropped = {int(i): why for i, why in report.reasons.items() if i in tr.indices}
         if dropped and len(tr) - len(dropped) >= 2:
             tr = ds.select([i for i in tr.indices if i not in dropped])
@@ -204,7 +215,7 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
                        for m in range(len(tr))]
         summary["known_frames"] = [s.name for s in known]
     else:
-        cand, groups, use_depth, heights = image_candidates(tr, detector, rule)
+        cand, groups, use_depth, heights = image_candidates(tr, detector, rule, keypoints(tr))
         hand_poses = hand_frame_poses(tr) if hand is not False else None
         if hand and hand_poses is None:
             raise InvalidInput(f"{folder}: no hand found in every training image, so there is no hand frame")

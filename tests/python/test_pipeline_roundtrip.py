@@ -161,6 +161,34 @@ def test_regress_is_tp_gmr_of_the_core(known_model, scenes):
     np.testing.assert_allclose(path[:, 0], tm.model.time_grid_)
 
 
+def test_train_detects_each_image_once(folder, image_model, monkeypatch, tmp_path):
+    """The consistency check over all six images and the candidate frames of the five training
+    ones share one keypoint detection per image (detecting the training images twice cost 1.3 s of
+    10 on thesis handover), and the model is the one trained before."""
+    from genlfd.frames_from_images import candidates
+
+    detected = []
+    real = candidates._vision.KeypointDetector
+
+    class Counting:
+        def __init__(self, *args):
+            self._detector = real(*args)
+
+        def detect(self, image):
+            detected.append(image.shape)
+            return self._detector.detect(image)
+
+        def __getattr__(self, name):
+            return getattr(self._detector, name)
+
+    monkeypatch.setattr(candidates._vision, "KeypointDetector", Counting)
+    tm, summary = train(folder, frames="image", seed=0)
+    assert len(detected) == 6
+    assert summary["training"] == [1, 2, 3, 4, 5]
+    tm.save(tmp_path / "again.json")
+    assert (tmp_path / "again.json").read_bytes() == image_model[2].read_bytes()
+
+
 def test_many_leads_are_shortlisted_then_judged_held_out(tmp_path):
     """With more leads than pairs one can judge leave-one-out (C(P, 2) > 15), the in-sample search
     shortlists, the held-out judgement decides among the shortlist, and the path's objects win."""
