@@ -7,7 +7,8 @@ hits both alike:
 * ``fixed``: the settings the choices replace, given as options (``--model tpgmm --components 10
   --min-group-size 2 --n-relevant auto --timing as-regressed``: the defaults of the ``genlfd
   train`` before the choices), or ``--baseline-source DIR``'s own ``genlfd train`` with no options (e.g. the
-  main branch's python/ folder, to time the command as it was);
+  main branch's python/ folder, to time the command as it was), or with those settings
+  (``--baseline-fixed``: the command as it was, with the settings the choices replace);
 * ``auto``: no options; the group size, relevant frames, model kind, K and the timing are chosen
   leave-one-out.
 
@@ -42,6 +43,10 @@ def add_arguments(parser) -> None:
     parser.add_argument("--baseline-source", type=Path, default=None, metavar="DIR",
                         help="a python/ folder whose genlfd train (no options) is the baseline, instead of this "
                         "genlfd train with the fixed settings")
+    parser.add_argument("--baseline-fixed", action="store_true",
+                        help="give --baseline-source's genlfd train the fixed settings too: an earlier version "
+                        "with the settings the choices replace, so that a speed-up both ways share (one "
+                        "keypoint detection per image) does not read as a dearer choice")
 
 
 def _genlfd(args: list, source: Path, ok=(0,)) -> tuple:
@@ -77,7 +82,7 @@ def run(args) -> dict:
         names = [n for n in names if n in args.tasks]
     repeats = max(1, int(args.repeats))
     base_source = Path(args.baseline_source).resolve() if args.baseline_source else here
-    base_opts = [] if args.baseline_source else FIXED
+    base_opts = FIXED if not args.baseline_source or getattr(args, "baseline_fixed", False) else []
     tasks = {}
     with tempfile.TemporaryDirectory(prefix="genlfd-bench-train-choices-") as tmp:
         for name in names:
@@ -102,7 +107,7 @@ def run(args) -> dict:
     def mm(v):
         return "not found" if v["d_total"] is None else f"{v['d_total'] * 1000:.1f}"
 
-    baseline = f"{base_source} genlfd train" if args.baseline_source else "genlfd train " + " ".join(FIXED)
+    baseline = (f"{base_source} " if args.baseline_source else "") + " ".join(["genlfd train", *base_opts])
     print(f"genlfd bench train-choices: median of {repeats} runs in alternation; fixed = {baseline}; "
           "auto = genlfd train (no options)")
     print(format_table(["task", "fixed s", "auto s", "auto / fixed", "chosen (group size, K, model)", "frames",
