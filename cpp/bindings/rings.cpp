@@ -260,7 +260,10 @@ void bind_rings(py::module_& m) {
            py::arg("ring_components") = kRing.ring_components, py::arg("of_point") = to_string(kRing.of_point),
            py::arg("ring_rule") = to_string(kRing.ring_rule))
       .def("fit", [](RingTPGMM& s, const std::vector<Demonstration>& demos, const DataLayout& layout,
-                     const std::map<int, bool>& overrides) { s.fit(demos, layout, overrides); },
+                     const std::map<int, bool>& overrides) {
+             py::gil_scoped_release release;  // as TPGMM.fit: the folds of genlfd.held_out.each_fold
+             s.fit(demos, layout, overrides);
+           },
            py::arg("demonstrations"), py::arg("layout"), py::arg("overrides") = std::map<int, bool>{})
       .def_static("from_parts", [](const TPGMM& model, bool classify_smoothing, double eigen_ratio, double angle,
                                    double coverage, const std::string& side_rule, int ring_components,

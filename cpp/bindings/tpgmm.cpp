@@ -230,7 +230,10 @@ void bind_model(py::module_& m) {
            py::arg("smoothing_weight") = kDefaults.smoothing_weight, py::arg("order") = to_string(kDefaults.order),
            py::arg("random_state") = static_cast<long long>(kDefaults.random_state))
       .def("fit", [](TPGMM& self, py::handle demos, const DataLayout& layout) {
-        self.fit(demos_of(demos, "demonstrations"), layout);
+        auto d = demos_of(demos, "demonstrations");
+        // EM touches no Python object: other threads run meanwhile (genlfd.held_out.each_fold).
+        py::gil_scoped_release release;
+        self.fit(d, layout);
       }, py::arg("demonstrations"), py::arg("layout"))
       .def("fit_from", [](TPGMM& self, py::handle demos, const DataLayout& layout, py::handle priors,
                           py::handle means, py::handle covs) {

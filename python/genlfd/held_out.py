@@ -58,6 +58,21 @@ class Scoring:
 AS_REGRESSED = Scoring()
 
 
+def each_fold(reproduce: Callable[[int], np.ndarray], n_folds: int) -> list:
+    """``[reproduce(m) for m in range(n_folds)]``, the folds spread over the machine's cores: each
+    fits its own model, and the core's EM lets go of the GIL (the TPGMM and RingTPGMM bindings),
+    so two cores fit two folds at once. The results come in fold order and are the same as one
+    after another (each fold's fit is seeded by itself)."""
+    import os
+    from concurrent.futures import ThreadPoolExecutor
+
+    workers = min(n_folds, os.cpu_count() or 1)
+    if workers <= 1:
+        return [reproduce(m) for m in range(n_folds)]
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(reproduce, range(n_folds)))
+
+
 def one_standard_error(rows: Sequence[dict], simplicity: Callable[[dict], tuple]) -> dict:
     """The simplest row (lowest ``simplicity(row)``) whose ``loo_cost_m`` is within one standard
     error of the lowest cost; rows without a cost (None, NaN) never win.
@@ -96,4 +111,4 @@ def least_error(rows: Sequence[dict]) -> dict:
     return min(scored, key=lambda r: r["loo_cost_m"])
 
 
-__all__ = ["AS_REGRESSED", "Scoring", "least_error", "one_standard_error"]
+__all__ = ["AS_REGRESSED", "Scoring", "each_fold", "least_error", "one_standard_error"]

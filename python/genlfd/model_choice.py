@@ -24,7 +24,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from genlfd.errors import GenlfdError, InvalidInput
-from genlfd.held_out import AS_REGRESSED, Scoring, least_error, one_standard_error
+from genlfd.held_out import AS_REGRESSED, Scoring, each_fold, least_error, one_standard_error
 
 KINDS = ("tpgmm", "ring")  # simplest first
 COMPONENT_GRID = (4, 6, 8, 10, 12)  # K tried; 8-12 measured alike on the ends (genlfd.fitting)
@@ -76,13 +76,14 @@ def ring_held_out_reproductions(paths: np.ndarray, lead_poses: np.ndarray, specs
     def reproductions():
         frames = [model_frames(specs, 0, lead_poses[m]) for m in range(M)]
         options = {} if ring_rule is None else {"ring_rule": ring_rule}
-        out = []
-        for held in range(M):
+
+        def held_out(held):
             demos = [genlfd.Demonstration(np.ascontiguousarray(paths[m]), frames[m]) for m in range(M) if m != held]
             fitted = genlfd.RingTPGMM(n_components=n_components, random_state=seed, **options).fit(demos,
                                                                                                    model_layout(0))
-            out.append(np.asarray(fitted.reproduce(frames[held], t=paths[held][:, 0])[0]))
-        return out
+            return np.asarray(fitted.reproduce(frames[held], t=paths[held][:, 0])[0])
+
+        return each_fold(held_out, M)
 
     return scoring.reproductions(reproductions, "ring", ring_rule, paths, lead_poses, list(specs), n_components, seed)
 

@@ -29,7 +29,7 @@ import numpy as np
 
 from genlfd.anchor import orientation_free_anchor
 from genlfd.errors import InvalidInput
-from genlfd.held_out import AS_REGRESSED, Scoring, one_standard_error
+from genlfd.held_out import AS_REGRESSED, Scoring, each_fold, one_standard_error
 
 MAX_EXHAUSTIVE = 4  # frames; beyond, each frame is decided alone against the others oriented
 YAW_ORDERS = (1, 2, 3, 4, 5, 6)
@@ -63,13 +63,14 @@ def held_out_reproductions(paths: np.ndarray, lead_poses: np.ndarray, specs: Seq
 
     def reproductions():
         frames = [model_frames(specs, 0, lead_poses[m]) for m in range(M)]
-        out = []
-        for held in range(M):
+
+        def held_out(held):
             rest = [m for m in range(M) if m != held]
             fitted = fit_pipeline_tpgmm([paths[m] for m in rest], [frames[m] for m in rest], model_layout(0),
                                         n_components, seed)
-            out.append(np.asarray(fitted.reproduce(frames[held], t=paths[held][:, 0])[0]))
-        return out
+            return np.asarray(fitted.reproduce(frames[held], t=paths[held][:, 0])[0])
+
+        return each_fold(held_out, M)
 
     return scoring.reproductions(reproductions, "tpgmm", paths, lead_poses, list(specs), n_components, seed)
 

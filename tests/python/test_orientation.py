@@ -137,3 +137,39 @@ def test_at_most_two_frames_takes_one_when_the_path_depends_on_one_object():
     with_pair = next(r for r in table if len(r["frames"]) == 2)
     alone = next(r for r in table if r["frames"] == ["book"])
     assert alone["loo_cost_m"] <= with_pair["loo_cost_m"] + alone["loo_se_m"]
+
+
+def test_each_fold_runs_the_folds_at_once_in_fold_order():
+    """Two folds that each wait for the other can only finish when they run at the same time."""
+    import os
+    import threading
+
+    from genlfd.held_out import each_fold
+
+    if (os.cpu_count() or 1) < 2:
+        pytest.skip("one core: each_fold runs the folds one after another")
+    barrier = threading.Barrier(2, timeout=30)
+
+    def fold(m):
+        barrier.wait()
+        return 10 * m
+
+    assert each_fold(fold, 2) == [0, 10]
+
+
+def test_held_out_reproductions_in_threads_are_those_one_after_another(monkeypatch):
+    """The folds fitted at once (plain and ring) give, bit for bit, the reproductions fitted in turn."""
+    from genlfd import model_choice, orientation
+
+    paths, poses = _scenes(5)
+    at_once = (orientation.held_out_reproductions(paths, poses, SPECS, 4, seed=0),
+               model_choice.ring_held_out_reproductions(paths, poses, SPECS, 4, seed=0))
+    in_turn = lambda reproduce, n: [reproduce(m) for m in range(n)]  # noqa: E731
+    monkeypatch.setattr(orientation, "each_fold", in_turn)
+    monkeypatch.setattr(model_choice, "each_fold", in_turn)
+    one_by_one = (orientation.held_out_reproductions(paths, poses, SPECS, 4, seed=0),
+                  model_choice.ring_held_out_reproductions(paths, poses, SPECS, 4, seed=0))
+    for threaded, serial in zip(at_once, one_by_one):
+        assert len(threaded) == len(serial) == 5
+        for a, b in zip(threaded, serial):
+            np.testing.assert_array_equal(a, b)
