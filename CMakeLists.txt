@@ -33,7 +33,7 @@ if(GENLFD_BUILD_FUZZERS)
 endif()
 if(GENLFD_SANITIZE)
   set(GENLFD_SANITIZE_FLAGS -fsanitize=${GENLFD_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  add_compile_options(${GENLFD_SANITIZE_FLAGS} -g)
+  add_compile_options(${GENLFD_SANITIZE_FLAGS} -g1)  # line tables: what a sanitizer's report needs
   add_link_options(-fsanitize=${GENLFD_SANITIZE})
 endif()
 

@@ -12,11 +12,13 @@ demo: setup
 	$(PY) -m genlfd demo
 
 # make test builds the C++ tests once, with clang under AddressSanitizer + UndefinedBehaviorSanitizer
-# at -O1 (the Python package, built by setup with g++ -O3, is what pytest tests), and the libFuzzer
+# at -O0 (the Python package, built by setup with g++ -O3, is what pytest tests), and the libFuzzer
 # harnesses in that same build: the instrumented libraries serve both. Then, briefly, the fuzzers
 # from the committed corpus, the atheris harnesses, the 8-thread test under ThreadSanitizer, and 20
 # kills. docs/hardening.md gives what each step costs.
-SAN_FLAGS := -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g -DNDEBUG"
+# -O0: Eigen's fixed-size kernels make -O1 cost twice the compile time, which the small tests
+# never win back (docs/hardening.md, "What CI runs and what it costs").
+SAN_FLAGS := -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O0 -DNDEBUG"
 ASAN_ENV := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1
 TSAN_ENV := TSAN_OPTIONS="halt_on_error=1 suppressions=$(abspath tests/cpp/tsan.supp)"
 test: setup
@@ -29,11 +31,13 @@ test: setup
 	$(MAKE) --no-print-directory tsan
 	$(PY) tests/crash/crash_test.py --kills 20  # SIGKILLs of teach, train and a model save (make crash-test: 100)
 
-# The 8-thread TaskModel test under ThreadSanitizer: only that test's target is built. OpenCV's
-# thread pool is set to one thread in the test (OpenCV is not instrumented); tests/cpp/tsan.supp
-# names the one library-internal report suppressed (GDAL's lock order inside image decoding).
+# The 8-thread TaskModel test under ThreadSanitizer: only that test's target is built, with clang
+# (at -O0 it compiles in half the time g++ takes). OpenCV's thread pool is set to one thread in
+# the test (OpenCV is not instrumented); tests/cpp/tsan.supp names the one library-internal report
+# suppressed (GDAL's lock order inside image decoding).
 tsan:
-	cmake -S . -B build/tsan -G Ninja $(SAN_FLAGS) -DGENLFD_SANITIZE=thread -DGENLFD_BUILD_TESTS=ON -DGENLFD_PYTEST=OFF
+	cmake -S . -B build/tsan -G Ninja $(SAN_FLAGS) -DCMAKE_CXX_COMPILER=clang++ -DGENLFD_SANITIZE=thread \
+	      -DGENLFD_BUILD_TESTS=ON -DGENLFD_PYTEST=OFF
 	cmake --build build/tsan -j $(JOBS) --target test_task_model
 	$(TSAN_ENV) ctest --test-dir build/tsan --output-on-failure -R "8 threads"
 
