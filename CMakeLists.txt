@@ -189,6 +189,7 @@ if(GENLFD_BUILD_TESTS)
   option(GENLFD_PYTEST "Run the Python tests (pytest) under ctest" ON)
   if(GENLFD_PYTEST AND Python_EXECUTABLE)
     add_test(NAME pytest COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider -n auto --dist loadfile
+             --no-loadscope-reorder
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(pytest PROPERTIES TIMEOUT 2400)
   endif()

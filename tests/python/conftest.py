@@ -8,6 +8,18 @@ import pytest
 from genlfd.datasets import make_two_frame_task
 
 
+# make test runs pytest with xdist handing out whole files (--dist loadfile). These files take a
+# minute or more (measured 2026-12-25 on 2 workers: 242, 78, 63, 54 s; the next is 29 s), so they
+# start first, longest first, and the short files fill in beside them. xdist's own order, files
+# with the most tests first (CMakeLists.txt turns it off), puts these few-test files late.
+LONG_FILES_FIRST = ("test_sim_tasks.py", "test_sim_teacher.py", "test_workbench_browser.py", "test_sim_end_to_end.py")
+
+
+def pytest_collection_modifyitems(items):
+    rank = {name: i for i, name in enumerate(LONG_FILES_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: the rest keep their order
+
+
 def demo_arrays(demos) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``genlfd.Demonstration`` list -> paths (M, T, D), A (M, P, d, d), b (M, P, d)."""
     paths = np.stack([np.asarray(d.path) for d in demos])
