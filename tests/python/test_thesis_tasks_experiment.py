@@ -35,7 +35,7 @@ def test_obstacle_outlines_fit_their_images_and_no_demonstration_crosses_its_own
     import numpy as np
 
     from genlfd.demos import load_demonstrations
-    from genlfd.experiments.thesis_tasks import _crosses, _outlines
+    from genlfd.experiments.thesis_tasks import _clearance, _outlines
 
     outlines = _outlines("obstacleavoid")
     ds = load_demonstrations(DATA / "obstacleavoid")
@@ -43,9 +43,9 @@ def test_obstacle_outlines_fit_their_images_and_no_demonstration_crosses_its_own
     straight_crosses = 0
     for pos, index in enumerate(ds.indices):
         path = np.asarray(ds.paths[pos], float)[:, [list(ds.columns).index("x"), list(ds.columns).index("y")]]
-        assert not _crosses(path, ds.camera, outlines[f"demo_{index}.jpg"]), index
+        assert _clearance(path, ds.camera, outlines[f"demo_{index}.jpg"]) > 0.0, index
         line = np.linspace(path[0], path[-1], 200)
-        straight_crosses += _crosses(line, ds.camera, outlines[f"demo_{index}.jpg"])
+        straight_crosses += _clearance(line, ds.camera, outlines[f"demo_{index}.jpg"]) <= 0.0
     assert straight_crosses >= 1
 
 

@@ -66,13 +66,15 @@ def _outlines(name: str) -> dict:
     return {k: np.asarray(v, np.float32) for k, v in data["outlines"].items()}
 
 
-def _crosses(path_xy: np.ndarray, camera, outline: np.ndarray) -> bool:
-    """Whether a path (T, 2 world x-y) enters an outline drawn on the image (points on the work
-    plane, seen through the task's camera)."""
+def _clearance(path_xy: np.ndarray, camera, outline: np.ndarray) -> float:
+    """How far (metres, on the work plane) a path (T, 2 world x-y) stays outside an outline drawn
+    on the image; negative by how deep it enters. The outline is taken to the plane through the
+    task's camera, so the margin reads in the units of the paths."""
     import cv2
 
-    xyz = np.column_stack([path_xy, np.full(len(path_xy), camera.plane_z)])
-    return any(cv2.pointPolygonTest(outline, (float(u), float(v)), False) >= 0 for u, v in camera.world_to_pixel(xyz))
+    polygon = (camera.pixel_to_plane(outline)[:, :2] * 1000.0).astype(np.float32)  # mm: cv2 wants float32
+    inside = max(cv2.pointPolygonTest(polygon, (float(x), float(y)), True) for x, y in np.asarray(path_xy) * 1000.0)
+    return -inside / 1000.0
 
 
 def _scores(folder: Path, outlines: dict | None = None, **options) -> dict:
@@ -94,12 +96,14 @@ def _scores(folder: Path, outlines: dict | None = None, **options) -> dict:
         if outline is not None:
             try:
                 path, _ = reproduce(task_model, image=val.images[0])
-                crossed = _crosses(path[:, 1:3], val.camera, outline)
+                clearance = _clearance(path[:, 1:3], val.camera, outline)
             except GenlfdError:
-                crossed = None
+                clearance = None
             truth = np.asarray(val.paths[0], float)[:, [list(val.columns).index(c) for c in ("x", "y")]]
-            summary["_crossing"] = {"crosses_obstacle": crossed, "demonstration_crosses": _crosses(truth, val.camera,
-                                                                                                   outline)}
+            own = _clearance(truth, val.camera, outline)
+            summary["_crossing"] = {"crosses_obstacle": None if clearance is None else clearance <= 0.0,
+                                    "obstacle_clearance": clearance, "demonstration_crosses": own <= 0.0,
+                                    "demonstration_clearance": own}
     row = result["rows"][0]
     out = {k: row[k] for k in ("d_total", "d_start", "d_end")}
     out.update(frames=list(task_model.frame_names), leads=len(summary.get("leads", [])), timing=task_model.timing,
@@ -108,6 +112,13 @@ def _scores(folder: Path, outlines: dict | None = None, **options) -> dict:
     if row.get("not_found"):
         out["error"] = f"FrameNotFound: {row['not_found']}"
     return out
+
+
+def _mm_pair(fold: dict) -> str:
+    def mm(v):
+        return "-" if v is None else f"{v * 1000:.1f}"
+
+    return f"{mm(fold.get('obstacle_clearance'))} / {mm(fold.get('demonstration_clearance'))}"
 
 
 def _mean(folds: list) -> dict:
@@ -176,5 +187,6 @@ def run(args) -> dict:
                   f"(folds crossing: {[k + 1 for k, f in enumerate(folds) if f.get('crosses_obstacle')]}; "
                   f"demonstrations crossing it themselves: "
                   f"{[k + 1 for k, f in enumerate(folds) if f.get('demonstration_crosses')]}; "
-                  f"obstacles kept out of per fold: {[f.get('obstacles', []) for f in folds]})")
+                  f"obstacles kept out of per fold: {[f.get('obstacles', []) for f in folds]}; clearance of the "
+                  f"outline per fold, path / demonstration, mm: {[_mm_pair(f) for f in folds]})")
     return {"tasks": tasks, "wall_time_s": time.perf_counter() - start}
