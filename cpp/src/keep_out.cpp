@@ -243,18 +243,34 @@ KeepOutEvidence judge_keep_out(const std::vector<Eigen::MatrixXd>& demos, const 
     return n ? Eigen::Vector2d(sum / n) : Eigen::Vector2d::Zero();
   };
   e.side = side_without(M);
+  // Each fold kept out twice: round the side the other demonstrations went (fold m's side from
+  // them only), and the shorter way. The learnt side stays only where it predicts the held-out
+  // paths at least as well: a teacher who goes round an obstacle on whichever side is nearer in
+  // each scene leaves a mean direction that points nowhere in particular, and held to it the
+  // path goes the long way (measured on the thesis's obstacleavoid photos, fold 3: the six
+  // teachers' closest approaches point every way; the learnt side made its held-out paths 4.8 mm
+  // worse on average, the shorter way 1.9 mm better).
+  std::vector<double> with_side(M, nan), with_shorter(M, nan);
   for (size_t m : seen) {
-    // The radius and side of fold m come from the other demonstrations only.
+    // The radius of fold m comes from the other demonstrations only.
     double r = INFINITY;
     for (size_t o : seen)
       if (o != m) r = std::min(r, e.demo_approach[o]);
     // Kept out as a reproduction keeps out (TaskModel::reproduce): the way round, re-timed.
-    Eigen::MatrixXd xy = held_out[m].leftCols(3);
-    if (keep_out(xy, centres[m], r, top, side_without(m)) && xy.rows() >= 2) xy = retime_reshaped(held_out[m].leftCols(3), xy);
+    auto kept_out = [&](const Eigen::Vector2d& side) {
+      Eigen::MatrixXd xy = held_out[m].leftCols(3);
+      if (keep_out(xy, centres[m], r, top, side) && xy.rows() >= 2) xy = retime_reshaped(held_out[m].leftCols(3), xy);
+      return metrics::d_total(xy, demos[m].leftCols(2));
+    };
     e.error_without[m] = metrics::d_total(held_out[m].leftCols(2), demos[m].leftCols(2));
-    e.error_with[m] = metrics::d_total(xy, demos[m].leftCols(2));
+    with_side[m] = kept_out(side_without(m));
+    with_shorter[m] = kept_out(Eigen::Vector2d::Zero());
   }
   const double n = static_cast<double>(seen.size());
+  double mean_side = 0, mean_shorter = 0;
+  for (size_t m : seen) mean_side += with_side[m] / n, mean_shorter += with_shorter[m] / n;
+  if (mean_shorter < mean_side) e.side = Eigen::Vector2d::Zero();
+  e.error_with = mean_shorter < mean_side ? with_shorter : with_side;
   for (size_t m : seen) e.mean_without += e.error_without[m] / n, e.mean_with += e.error_with[m] / n;
   const double mean_gain = e.mean_without - e.mean_with;
   double ss = 0;

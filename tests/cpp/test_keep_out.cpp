@@ -9,6 +9,7 @@
 
 #include "genlfd/errors.hpp"
 #include "genlfd/keep_out.hpp"
+#include "genlfd/metrics.hpp"
 
 using namespace genlfd;
 
@@ -177,6 +178,41 @@ TEST_CASE("judge_keep_out keeps an object the demonstrations went round, drops o
   // A low object (top 0.05) under a path at 0.1: nothing beside it to learn.
   CHECK_FALSE(judge_keep_out(demos, held, obstacle, -0.2).kept);
   CHECK_THROWS_AS(judge_keep_out({demos[0], demos[1]}, {held[0], held[1]}, {obstacle[0], obstacle[1]}), InvalidInput);
+}
+
+TEST_CASE("judge_keep_out drops a side the teachers did not share for the shorter way") {
+  // The obstacle 0.03 off the line, above it in scenes 0, 2, 4 and below in 1, 3; each teacher
+  // goes round the shorter way (below when it stands above). Their mean direction points below
+  // (three of five), so held to it the straight held-out paths of scenes 1 and 3 would go round
+  // the long way (within 1.5 times the short one, so taken), away from their demonstrations; the
+  // shorter way matches every demonstration.
+  std::vector<Eigen::MatrixXd> demos, held;
+  std::vector<Eigen::Vector2d> centres;
+  for (int m = 0; m < 5; ++m) {
+    const Eigen::Vector2d c(kXs[m], m % 2 == 0 ? 0.03 : -0.03);
+    Eigen::MatrixXd d = line(0.0);
+    keep_out(d, c, kClear);
+    CHECK(d.col(1).sum() * c.y() < 0.0);  // went round the side away from the centre
+    demos.push_back(d);
+    held.push_back(line(0.0));
+    centres.push_back(c);
+  }
+  const KeepOutEvidence e = judge_keep_out(demos, held, centres);
+  CHECK(e.kept);
+  CHECK(e.side.isZero());
+  // The shorter way reproduces each demonstration's own way round (up to the radius each fold
+  // learns from the others), so it beats the straight paths by far.
+  CHECK(e.mean_with < 0.2 * e.mean_without);
+  // Held to the learnt side, scenes 1 and 3 go round the far side: both worse than straight.
+  for (int m : {1, 3}) {
+    double r = INFINITY;
+    for (int o = 0; o < 5; ++o)
+      if (o != m) r = std::min(r, e.demo_approach[o]);
+    Eigen::MatrixXd far = held[m];
+    keep_out(far, centres[m], r, INFINITY, Eigen::Vector2d(0.0, -1.0));
+    CHECK(far.col(1).sum() < 0.0);
+    CHECK(metrics::d_total(far.leftCols(2), demos[m].leftCols(2)) > e.error_with[m] + 0.05);
+  }
 }
 
 TEST_CASE("clearance_like keeps an object beside every path out like the obstacle that was in the way") {

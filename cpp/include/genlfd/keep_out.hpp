@@ -99,7 +99,8 @@ struct KeepOutEvidence {
   /// The keep-out's radius: the mean closest approach of the demonstrations the object was in the
   /// way of (radius when none was).
   double clearance = 0.0;
-  /// KeepOut::side from the demonstrations the object was in the way of.
+  /// KeepOut::side from the demonstrations the object was in the way of; zero (the shorter way)
+  /// when that predicts the held-out reproductions better (error_with is then the shorter way's).
   Eigen::Vector2d side = Eigen::Vector2d::Zero();
   /// Per demonstration: its own closest approach, and its held-out reproduction's (NaN where the
   /// object was not seen).
