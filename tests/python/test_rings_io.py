@@ -24,6 +24,7 @@ def test_round_trip_reproduces_identically(model, tmp_path):
     frames = task.sample_scene(np.random.default_rng(2))[0]
     np.testing.assert_array_equal(back.reproduce(frames)[0], m.reproduce(frames)[0])
     assert back.olf_flags_.tolist() == m.olf_flags_.tolist()
+    assert [d["turns_gain"] for d in back.olf_diagnostics_] == [d["turns_gain"] for d in m.olf_diagnostics_]
     assert back.olf_diagnostics_[1]["components"][0]["eigen_ratio"] == pytest.approx(
         m.olf_diagnostics_[1]["components"][0]["eigen_ratio"])
     assert back.get_params() == m.get_params()

@@ -91,7 +91,7 @@ def run(args) -> dict:
     from genlfd.smoothness import estimate_smoothness as smoothness_of, smooth_path
 
     oracle = bool(getattr(args, "oracle", False))
-    methods = ("ring", "plain", "ring, per-step means", "plain, per-step means", "ring, true flags", "ring, turns flags", "point rule", "point rule, true flags",
+    methods = ("ring", "plain", "ring, per-step means", "plain, per-step means", "ring, true flags", "ring, thesis flags", "point rule", "point rule, true flags",
                "point rule, section 7 as written", "point rule, nearest-plain", "point rule, OF point nearest mean",
                "point rule, lower-index", "point rule, majority-vote", "ring, K radius comps", "ring, smoothed fit",
                "ground truth") + (("expected path (oracle)", "geometric median (oracle)") if oracle else ())
@@ -106,12 +106,12 @@ def run(args) -> dict:
             model = genlfd.RingTPGMM(4).fit(demos, task.layout)
             smoothed = genlfd.RingTPGMM(4, smoothing=True).fit(demos, task.layout)
             k_rings = genlfd.RingTPGMM(4, ring_components=4).fit(demos, task.layout)
-            exact = genlfd.RingTPGMM.from_parts(model.tpgmm_, truth, model.ring_models_, model.direction_models_)
-            # The turns criterion's flags (docs/rings.md) on the same reproduction model and rings.
-            turns_flags = identify_olf(model.tpgmm_, demos, criterion="turns")[0].tolist()
-            by_turns = genlfd.RingTPGMM.from_parts(model.tpgmm_, turns_flags, model.ring_models_,
-                                                   model.direction_models_)
-            flagged_turns.append(turns_flags)
+            # Fitted with the flags given, so every OLF among them has its direction models.
+            exact = genlfd.RingTPGMM(4).fit(demos, task.layout, olf_override=truth)
+            # The thesis criteria alone (before the turns criterion confirmed them; docs/rings.md).
+            thesis_flags = [d["thesis_olf"] for d in model.olf_diagnostics_]
+            by_thesis = genlfd.RingTPGMM(4).fit(demos, task.layout, olf_override=thesis_flags)
+            flagged_turns.append(identify_olf(model.tpgmm_, demos, criterion="turns")[0].tolist())
             flagged.append(model.olf_flags_.tolist())
             # Every model's path is reproduced as TaskModel::reproduce does: the most probable path
             # under GMR's per-step Gaussians and the training demonstrations' smoothness.
@@ -137,7 +137,7 @@ def run(args) -> dict:
                 paths["ring, per-step means"].append(model.reproduce(frames)[0])
                 paths["plain, per-step means"].append(model.reproduce(frames, rings=False)[0])
                 paths["ring, true flags"].append(path(exact.reproduce(frames)))
-                paths["ring, turns flags"].append(path(by_turns.reproduce(frames)))
+                paths["ring, thesis flags"].append(path(by_thesis.reproduce(frames)))
                 paths["ground truth"].append(clean[:, 1:])
                 paths["ring, K radius comps"].append(path(k_rings.reproduce(frames)))
                 model.set_params(ring_rule="point")
