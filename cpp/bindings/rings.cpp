@@ -42,8 +42,6 @@ py::list diagnostics_list(const std::vector<FrameDiagnostics>& diag) {
     }
     py::dict fd;
     fd["olf"] = f.olf;
-    fd["thesis_olf"] = f.thesis_olf();
-    fd["turns_gain"] = f.turns_gain;
     fd["components"] = comps;
     out.append(fd);
   }

@@ -156,9 +156,7 @@ std::string ring_model_to_json(const RingTPGMM& model) {
     for (const ComponentDiagnostics& c : f.components)
       comps.push_back({{"eigen_ratio", finite_or_null(c.eigen_ratio)}, {"angle", finite_or_null(c.angle)},
                        {"covers_all", c.covers_all}, {"narrow", c.narrow}, {"aligned", c.aligned}});
-    json fd = {{"olf", f.olf}, {"components", comps}};
-    if (std::isfinite(f.turns_gain)) fd["turns_gain"] = f.turns_gain;  // absent: not asked
-    diag.push_back(fd);
+    diag.push_back({{"olf", f.olf}, {"components", comps}});
   }
   if (!model.diagnostics().empty()) rs["diagnostics"] = diag;  // hand-made models have none
   if (o.side_rule == SideRule::MajorityVote) {
@@ -280,7 +278,6 @@ RingTPGMM ring_model_from_json(const std::string& text, const std::string& sourc
         d.aligned = r.boolean(r.key(c, w, "aligned"), w + ".aligned");
         f.components.push_back(d);
       }
-      if (jd[p].contains("turns_gain")) f.turns_gain = r.number(jd[p]["turns_gain"], w + ".turns_gain");
       diag.push_back(f);
     }
   }

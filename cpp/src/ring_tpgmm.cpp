@@ -116,16 +116,6 @@ RingTPGMM& RingTPGMM::fit(const std::vector<Demonstration>& demos, const DataLay
   for (const Demonstration& d : demos) lengths.push_back(d.n_steps());
   std::vector<FrameDiagnostics> diag =
       identify_olf(classifier, classifier.responsibilities(demos), lengths, options_.olf);
-  // Confirmed by the turns criterion where it can be asked (it compares the demonstrations step
-  // by step, so they must be as long; the inner leave-one-out needs two besides the held-out one).
-  if (layout.n_spatial() == 2 && demos.size() >= 3 &&
-      std::all_of(lengths.begin(), lengths.end(), [&](int n) { return n == lengths[0]; })) {
-    const std::vector<TurnEvidence> turns = identify_olf_turns(layout, demos);
-    for (int p = 0; p < P; ++p) {
-      diag[p].turns_gain = turns[p].gain;
-      diag[p].olf = diag[p].olf && turns[p].olf;
-    }
-  }
   std::vector<bool> flags = genlfd::olf_flags(diag, overrides);
 
   // A radius model for every planar frame, so a flag can be overridden without refitting.

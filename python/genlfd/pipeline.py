@@ -267,11 +267,8 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
     model_paths = [_with_yaw(p, y, yaw_order) for p, y in zip(paths, yaw)] if yaw_order else paths
     demos = demonstrations(model_paths, poses, specs, yaw_order)
     fitted = fit(model, demos, n_components, seed, yaw_order)
-    if model == "ring":  # which frames the ring model itself found orientation-less (GENLFD.md 5), and why
+    if model == "ring":  # which frames the ring model itself found orientation-less (GENLFD.md 5)
         summary["olf_flags"] = {s.name: bool(f) for s, f in zip(specs, fitted.olf_flags_)}
-        summary["olf_evidence"] = {s.name: {"thesis_olf": bool(d["thesis_olf"]),
-                                            "turns_gain": None if np.isnan(d["turns_gain"]) else float(d["turns_gain"])}
-                                   for s, d in zip(specs, fitted.olf_diagnostics_)}
     held = chosen_pass["held"]
     if held is not None and choices["timing"]["value"] != "as-regressed":  # as TaskModel::reproduce times them
         held = [np.column_stack([h[:, 0], _genlfd.timing.retime_constant_speed(np.ascontiguousarray(h[:, 1:]), h[:, 0])])

@@ -71,11 +71,6 @@ class DirectionModel(NamedTuple):
 class RingTPGMM(Params):
     """TP-GMM whose orientation-less frames are reproduced as rings.
 
-    A frame is orientation-less where the thesis criteria (below) and, given three demonstrations
-    or more of equal length, the turns criterion (:func:`identify_olf`) both say so: either test's
-    evidence that the frame's orientation carries the path keeps its axes (docs/rings.md, "Which
-    frames get rings").
-
     Parameters
     ----------
     n_components, reg, tol, min_iter, max_iter, init, smoothing, smoothing_window, smoothing_weight, random_state
@@ -124,10 +119,8 @@ class RingTPGMM(Params):
     olf_flags_ : ndarray of bool, shape (P,)
         True for an orientation-less frame (after any override).
     olf_diagnostics_ : list of dict, length P
-        ``{"olf": verdict before overrides, "thesis_olf": the thesis criteria's own verdict,
-        "turns_gain": the turns criterion's held-out gain (nats; OF where > 0; NaN where it was not
-        asked), "components": [{"eigen_ratio", "angle" (rad, NaN for a zero C_t), "covers_all",
-        "narrow", "aligned", "oriented"}, ...]}`` per frame.
+        ``{"olf": verdict before overrides, "components": [{"eigen_ratio", "angle" (rad, NaN for a
+        zero C_t), "covers_all", "narrow", "aligned", "oriented"}, ...]}`` per frame.
     ring_models_ : dict of int -> RingModel
         Radius model of every planar frame (OLF or not, so flags can be overridden).
     direction_models_ : dict of (int, int) -> DirectionModel

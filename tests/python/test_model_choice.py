@@ -146,10 +146,6 @@ def test_where_the_targets_rotation_carries_the_path_the_ring_model_keeps_it(sli
     assert point.mean() > plain["loo_cost_m"]
     # The directed rings' model keeps the target oriented and wins by more than a standard error.
     assert summary["olf_flags"]["target"] is False
-    # The summary says why: OLF only where both tests say so.
-    for name, flag in summary["olf_flags"].items():
-        ev = summary["olf_evidence"][name]
-        assert flag == (ev["thesis_olf"] and (ev["turns_gain"] is None or ev["turns_gain"] <= 0))
     assert ring["loo_cost_m"] < plain["loo_cost_m"] - ring["loo_se_m"]
     assert summary["model"] == "ring" and task_model.kind == "ring"
 
@@ -209,17 +205,6 @@ def test_the_summary_and_the_printout_say_what_and_why(ring_task, capsys):
         ("as-regressed", "as-regressed"), ("as-regressed", "constant-speed"), ("constant-speed", "constant-speed")}
     assert "constant-speed (choices judged constant-speed)" in out
     assert ring_task[0].info["choices"] == summary["choices"]  # kept in the model file's metadata
-
-
-def test_the_printout_says_why_a_frame_got_a_ring_or_kept_its_axes():
-    from genlfd.cli.train import _olf_why
-
-    assert _olf_why({"thesis_olf": True, "turns_gain": -3.04}) == (
-        " (the thesis criteria call it orientation-less; turns criterion -3.0 nats: its axes do not predict "
-        "held-out paths better)")
-    assert _olf_why({"thesis_olf": True, "turns_gain": 2.1}).endswith("+2.1 nats: its axes carry the path)")
-    assert "oriented; the turns criterion was not asked" in _olf_why({"thesis_olf": False, "turns_gain": None})
-    assert _olf_why(None) == ""  # a summary from before the evidence was kept
 
 
 def test_one_standard_error_rule():

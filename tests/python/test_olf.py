@@ -51,33 +51,9 @@ def test_diagnostics_match_the_classifying_fit_computed_independently(of_olf):
             assert c["covers_all"] == bool(covers[k])
 
 
-def test_a_ring_only_where_the_thesis_criteria_and_the_turns_criterion_agree():
-    """RingTPGMM calls a frame OLF only where both tests do. On the generator's OF-OLF task the
-    smoothed fit fans the OF's slit in some training sets, so the thesis criteria call the OF an OLF
-    too; the turns criterion (computed here on its own) finds its axes carry the path, and the ring
-    model keeps them."""
-    kept = 0
-    for seed in range(10):
-        task = make_two_frame_task("OF-OLF", 5, random_state=seed)
-        m = genlfd.RingTPGMM(4).fit(task.demonstrations, task.layout)
-        turns_flags, turns = identify_olf(m.tpgmm_, task.demonstrations, criterion="turns")
-        for p, d in enumerate(m.olf_diagnostics_):
-            assert d["thesis_olf"] == (not any(c["oriented"] for c in d["components"]))
-            assert d["turns_gain"] == pytest.approx(turns[p]["gain"], rel=1e-12)
-            assert d["olf"] == (d["thesis_olf"] and bool(turns_flags[p])) == bool(m.olf_flags_[p])
-        assert m.olf_flags_.tolist() == [False, True], seed
-        kept += m.olf_diagnostics_[0]["thesis_olf"]
-    assert kept >= 1  # the case the confirmation is for: the thesis criteria alone would ring the OF
-    # Two demonstrations leave the turns criterion no inner leave-one-out: the thesis criteria decide.
-    task = make_two_frame_task("OF-OLF", 2)
-    two = genlfd.RingTPGMM(2).fit(task.demonstrations, task.layout)
-    assert all(math.isnan(d["turns_gain"]) and d["olf"] == d["thesis_olf"] for d in two.olf_diagnostics_)
-
-
 def test_thresholds_and_classifying_fit_are_configurable(of_olf):
     strict = genlfd.RingTPGMM(4, eigen_ratio=1e9).fit(of_olf.demonstrations, of_olf.layout)
-    assert [d["thesis_olf"] for d in strict.olf_diagnostics_] == [True, True]  # nothing is that narrow
-    assert strict.olf_flags_.tolist() == [False, True]  # but the OF's axes carry the path (turns)
+    assert strict.olf_flags_.tolist() == [True, True]  # nothing is that narrow
     loose = genlfd.RingTPGMM(4, eigen_ratio=1.0, angle=math.pi / 2, coverage=0.0).fit(
         of_olf.demonstrations, of_olf.layout)
     assert loose.olf_flags_.tolist() == [False, False]  # every component passes

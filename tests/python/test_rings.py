@@ -152,22 +152,15 @@ def fitted():
 
 
 def test_canonical_flags():
-    # The thesis criteria get every frame right on the generator's defaults (seed 0); the turns
-    # criterion, which confirms their OLFs, keeps OLF-OLF's frame 0 oriented on a held-out gain of
-    # 2.1 nats, one of its chance errors (docs/rings.md, "The turns criterion").
     expected = {"OF-OF": [False, False], "OF-OLF": [False, True], "OLF-OLF": [True, True]}
-    fitted = {"OF-OF": [False, False], "OF-OLF": [False, True], "OLF-OLF": [False, True]}
     for variant, flags in expected.items():
         task = make_two_frame_task(variant, 5)  # the generator's defaults (seed 0)
         model = genlfd.RingTPGMM(4).fit(task.demonstrations, task.layout)
-        assert [d["thesis_olf"] for d in model.olf_diagnostics_] == flags, (variant, model.olf_diagnostics_)
-        assert model.olf_flags_.tolist() == fitted[variant], (variant, model.olf_diagnostics_)
+        assert model.olf_flags_.tolist() == flags, (variant, model.olf_diagnostics_)
         for f, d in zip(model.olf_flags_, model.olf_diagnostics_):
             assert d["olf"] == f
-            # a frame is OF exactly when one component meets all three criteria or the turns
-            # criterion finds that its axes carry the path (test_olf.py)
-            assert (not f) == (any(c["covers_all"] and c["narrow"] and c["aligned"] for c in d["components"])
-                               or d["turns_gain"] > 0)
+            # a frame is OF exactly when one component meets all three criteria
+            assert (not f) == any(c["covers_all"] and c["narrow"] and c["aligned"] for c in d["components"])
 
 
 @pytest.mark.parametrize("rules", [("nearest-previous", "nearest-previous"), ("nearest-plain", "nearest-mean"),

@@ -11,7 +11,7 @@ from genlfd.experiments import olf_identifier, ring_vs_plain
 def test_olf_identifier_contract(capsys):
     out = olf_identifier.run(argparse.Namespace(seeds=1, angle_range=None, thesis_data=None))
     cells = out["cells"]
-    assert len(cells) == 2 * 3 * 4 * (2 * 3 + 1)  # K x M x L x (smoothing x criterion + the ring model's)
+    assert len(cells) == 2 * 3 * 4 * 2 * 3  # K x M x L x smoothing x criterion
     assert {tuple(sorted(c)) for c in cells} == {("K", "L", "M", "criterion", "f1", "fn", "fp", "smoothing")}
     assert out["min_f1_with_smoothing"] == min(c["f1"] for c in cells if c["smoothing"] and c["criterion"] == "turns")
     assert out["min_f1_likelihood_with_smoothing"] == min(c["f1"] for c in cells
@@ -20,15 +20,6 @@ def test_olf_identifier_contract(capsys):
     turns = {(c["K"], c["M"], c["L"], c["smoothing"]): c["f1"] for c in cells if c["criterion"] == "turns"}
     assert all(turns[(K, M, L, True)] == f1 for (K, M, L, sm), f1 in turns.items())
     assert out["min_f1_thesis_criteria"] == min(c["f1"] for c in cells if c["smoothing"] and c["criterion"] == "thesis")
-    # The ring model calls a frame OLF only where the thesis criteria and turns both do: no more OFs
-    # called OLF than either, no fewer OLFs called OF.
-    by = {(c["K"], c["M"], c["L"], c["criterion"]): c for c in cells if c["smoothing"]}
-    for (K, M, L, crit), c in by.items():
-        if crit == "ring model":
-            assert c["fp"] <= min(by[(K, M, L, "thesis")]["fp"], by[(K, M, L, "turns")]["fp"])
-            assert c["fn"] >= max(by[(K, M, L, "thesis")]["fn"], by[(K, M, L, "turns")]["fn"])
-    assert not any(c["criterion"] == "ring model" and not c["smoothing"] for c in cells)
-    assert out["min_f1_ring_model"] == min(c["f1"] for c in by.values() if c["criterion"] == "ring model")
     assert all(0.0 <= c["f1"] <= 1.0 for c in cells)
     json.dumps(out, allow_nan=False)
     assert "thesis 4.1" in capsys.readouterr().out

@@ -24,7 +24,6 @@ def test_round_trip_reproduces_identically(model, tmp_path):
     frames = task.sample_scene(np.random.default_rng(2))[0]
     np.testing.assert_array_equal(back.reproduce(frames)[0], m.reproduce(frames)[0])
     assert back.olf_flags_.tolist() == m.olf_flags_.tolist()
-    assert [d["turns_gain"] for d in back.olf_diagnostics_] == [d["turns_gain"] for d in m.olf_diagnostics_]
     assert back.olf_diagnostics_[1]["components"][0]["eigen_ratio"] == pytest.approx(
         m.olf_diagnostics_[1]["components"][0]["eigen_ratio"])
     assert back.get_params() == m.get_params()
@@ -33,6 +32,23 @@ def test_round_trip_reproduces_identically(model, tmp_path):
     np.testing.assert_allclose(plain.reproduce(frames)[0], m.reproduce(frames, rings=False)[0], atol=1e-12)
     assert json.loads(path.read_text())["rings"]["version"] == 2
     assert back.ring_rule == "directed" and set(back.direction_models_) == set(m.direction_models_)
+
+
+def test_files_with_the_turns_gain_load_with_their_stored_flags(model, tmp_path):
+    # Files written while the turns criterion confirmed the flags (95da21a to its revert) carry a
+    # turns_gain per frame; it is ignored, and the stored flags (here: every frame's opposite of
+    # the fitted verdict, which nothing refitted could give) are what the model reproduces with.
+    task, m = model
+    path = tmp_path / "ring.json"
+    m.save(path)
+    data = json.loads(path.read_text())
+    data["rings"]["olf_flags"] = [not f for f in m.olf_flags_.tolist()]
+    for d, g in zip(data["rings"]["diagnostics"], (2.1, -236.7)):
+        d["turns_gain"] = g
+    path.write_text(json.dumps(data))
+    back = genlfd.RingTPGMM.load(path)
+    assert back.olf_flags_.tolist() == [not f for f in m.olf_flags_.tolist()]
+    assert all("turns_gain" not in d for d in back.olf_diagnostics_)
 
 
 def test_version_1_files_reproduce_by_the_point_rule(model, tmp_path):

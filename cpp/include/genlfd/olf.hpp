@@ -9,7 +9,6 @@
 
 #include <Eigen/Core>
 
-#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -42,15 +41,6 @@ struct ComponentDiagnostics {
 struct FrameDiagnostics {
   bool olf = true;  ///< the identifier's verdict (before any user override)
   std::vector<ComponentDiagnostics> components;
-  /// The turns criterion's summed held-out gain G (nats; TurnEvidence::gain) where it was asked
-  /// to confirm the verdict (RingTPGMM::fit: OLF only where both say so); NaN where it was not.
-  double turns_gain = std::numeric_limits<double>::quiet_NaN();
-  /// The thesis criteria's own verdict: no component is oriented.
-  bool thesis_olf() const {
-    for (const ComponentDiagnostics& c : components)
-      if (c.oriented()) return false;
-    return true;
-  }
 };
 
 /// Runs the three criteria on a fitted model.

@@ -104,11 +104,8 @@ public:
   explicit RingTPGMM(RingTPGMMOptions options = {});
 
   /// Fits everything on the demonstrations; `overrides` (frame index -> OLF flag) replace the
-  /// identifier's verdicts. A frame is OLF where the thesis criteria (identify_olf, on the
-  /// classifying fit) and, given three demonstrations or more of equal length, the turns criterion
-  /// (identify_olf_turns) both say so: a ring drops the frame's orientation, so either test's
-  /// evidence that it carries the path keeps it (docs/rings.md, "Which frames get rings").
-  /// @throws InvalidInput for bad demonstrations or an override naming a frame that does not exist
+  /// identifier's verdicts. @throws InvalidInput for bad demonstrations or an override naming a
+  /// frame that does not exist
   RingTPGMM& fit(const std::vector<Demonstration>& demos, const DataLayout& layout,
                  const std::map<int, bool>& overrides = {});
 

@@ -120,9 +120,7 @@ def print_summary(s: dict) -> None:
     if s.get("yaw_order"):
         print(f"gripper yaw learnt, the same every {360 // s['yaw_order']} degrees (yaw order {s['yaw_order']})")
     if "olf_flags" in s:
-        print("frames (a ring where the thesis criteria and the turns criterion both call the frame "
-              "orientation-less): " + ", ".join(f"{k} {'OLF' if v else 'OF'}" + _olf_why(s.get("olf_evidence", {}).get(k))
-                                               for k, v in s["olf_flags"].items()))
+        print("frames: " + ", ".join(f"{k} {'OLF' if v else 'OF'}" for k, v in s["olf_flags"].items()))
     print_choices(s.get("choices", {}))
     sm = s.get("smoothness")
     print("smoothness: " + ("none learnt (the paths show no motion beyond their noise); GMR's per-step means" if sm is None else
@@ -133,18 +131,6 @@ def print_summary(s: dict) -> None:
 
 
 NAMES = {"min_group_size": "smallest group", "n_components": "components K", "model": "model", "timing": "timing"}
-
-
-def _olf_why(evidence) -> str:
-    """Why the ring model flagged a frame as it did, from its two tests (empty for older summaries)."""
-    if not evidence:
-        return ""
-    gain = evidence["turns_gain"]
-    thesis = "the thesis criteria call it " + ("orientation-less" if evidence["thesis_olf"] else "oriented")
-    if gain is None:
-        return f" ({thesis}; the turns criterion was not asked)"
-    carry = "its axes carry the path" if gain > 0 else "its axes do not predict held-out paths better"
-    return f" ({thesis}; turns criterion {gain:+.1f} nats: {carry})"
 
 
 def print_choices(choices: dict) -> None:

@@ -122,12 +122,11 @@ def run(args) -> dict:
         for K in KS:
             for M in MS:
                 for L in LS:
-                    counts = {c: [0, 0, 0] for c in CRITERIA + ("ring model",)}  # tp, fp, fn
+                    counts = {c: [0, 0, 0] for c in CRITERIA}  # tp, fp, fn
                     for seed in seeds:
                         for variant, truth in TRUTH.items():
                             demos, layout = tasks[(M, L, seed, variant)]
                             model = genlfd.TPGMM(K, smoothing=smoothing).fit(demos, layout)
-                            verdicts = {}
                             for c in CRITERIA:
                                 if c == "turns":
                                     key = (M, L, seed, variant)
@@ -136,20 +135,13 @@ def run(args) -> dict:
                                     flags, diag = turns[key]
                                 else:
                                     flags, diag = identify_olf(model, demos, criterion=c, windows=windows)
-                                verdicts[c] = flags
                                 for got, want, d in zip(flags, truth, diag):
                                     if c == "thesis" and got and not want:
                                         _tally_nearest_miss(d, failed[smoothing])
                                     counts[c][0] += bool(got and want)
                                     counts[c][1] += bool(got and not want)
                                     counts[c][2] += bool(want and not got)
-                            # RingTPGMM's flags: OLF where the thesis criteria (on this smoothed
-                            # classifying fit) and the turns criterion both say so.
-                            for got, want in zip(verdicts["thesis"] & verdicts["turns"], truth):
-                                counts["ring model"][0] += bool(got and want)
-                                counts["ring model"][1] += bool(got and not want)
-                                counts["ring model"][2] += bool(want and not got)
-                    for c in CRITERIA + (("ring model",) if smoothing else ()):
+                    for c in CRITERIA:
                         tp, fp, fn = counts[c]
                         f1 = f1_score(tp, fp, fn)
                         cells.append({"K": K, "M": M, "L": L, "smoothing": smoothing, "criterion": c, "f1": f1,
@@ -160,7 +152,7 @@ def run(args) -> dict:
     table = []
     for (K, M, L), r in rows.items():
         line = [K, M, f"{round(100 * L)}%"]
-        for key in ((True, "turns"), (True, "likelihood"), (True, "thesis"), (True, "ring model")):
+        for key in ((True, "turns"), (True, "likelihood"), (True, "thesis")):
             line += list(r[key])
         line.append("1.0")
         for key in ((False, "likelihood"), (False, "thesis")):
@@ -171,23 +163,22 @@ def run(args) -> dict:
     print("turns: the held-out test of whether the local positions turn with the frame (docs/rings.md; no fit, "
           "so the same without smoothing); likelihood: the held-out likelihood criterion, windows: "
           f"{'the classifying fit' + chr(39) + 's components' if not windows else f'dyadic, down to {windows} parts'}; "
-          "thesis: the three criteria of GENLFD.md 5; ring model: RingTPGMM's flags, OLF where thesis and turns both say so")
+          "thesis: the three criteria of GENLFD.md 5")
     print(format_table(["K", "M", "L", "F1 turns", "fp", "fn", "F1 likelihood", "fp", "fn", "F1 thesis", "fp", "fn",
-                        "F1 ring model", "fp", "fn", "thesis 4.1",
+                        "thesis 4.1",
                         "no-smooth: likelihood", "fp", "fn", "thesis", "fp", "fn"], table))
 
     def f1s(smoothing, c):
         return [x["f1"] for x in cells if x["smoothing"] == smoothing and x["criterion"] == c]
 
     with_s, like_s, thesis_s = f1s(True, "turns"), f1s(True, "likelihood"), f1s(True, "thesis")
-    ring_s = f1s(True, "ring model")
     without, like_u = f1s(False, "thesis"), f1s(False, "likelihood")
     mean = lambda v: sum(v) / len(v)
     missed = [f"K={c['K']} M={c['M']} L={round(100 * c['L'])}%" for c in cells
               if c["smoothing"] and c["criterion"] == "turns" and c["f1"] < GOAL]
     print(f"mean / min F1 with smoothing: turns {mean(with_s):.3f} / {min(with_s):.3f}, likelihood "
           f"{mean(like_s):.3f} / {min(like_s):.3f}, thesis criteria "
-          f"{mean(thesis_s):.3f} / {min(thesis_s):.3f}, ring model {mean(ring_s):.3f} / {min(ring_s):.3f}; without smoothing: likelihood {mean(like_u):.3f} / "
+          f"{mean(thesis_s):.3f} / {min(thesis_s):.3f}; without smoothing: likelihood {mean(like_u):.3f} / "
           f"{min(like_u):.3f}, thesis criteria {mean(without):.3f} / {min(without):.3f} "
           "(thesis: 1.0 in every cell with smoothing (Table 4.1); Table 4.2, without, fails)")
     print(f"goal (turns criterion, F1 >= {GOAL} in every cell with smoothing): "
@@ -203,8 +194,7 @@ def run(args) -> dict:
     thesis = _thesis_tasks(args.thesis_data, windows) if getattr(args, "thesis_data", None) else None
     print(f"time: {time.perf_counter() - start:.1f} s")
     return {"thesis_tasks": thesis, "cells": cells, "min_f1_with_smoothing": min(with_s),
-            "min_f1_thesis_criteria": min(thesis_s), "min_f1_ring_model": min(ring_s),
-            "min_f1_likelihood_with_smoothing": min(like_s),
+            "min_f1_thesis_criteria": min(thesis_s), "min_f1_likelihood_with_smoothing": min(like_s),
             "mean_f1_with_smoothing": mean(with_s), "min_f1_without_smoothing": min(without),
             "min_f1_likelihood_without_smoothing": min(like_u), "likelihood_windows": windows,
             "seconds": round(elapsed, 2)}

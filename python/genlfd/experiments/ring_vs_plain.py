@@ -39,7 +39,10 @@ ORACLE_DRAWS = 400  # approach directions per scene for --oracle
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--seeds", type=int, default=10, help="training sets per task (default 10)")
+    # 30, not 10: ring and plain differ in turns by less than the spread between training sets
+    # (paired s.e. 0.25 turns a path at 30 sets), and an OLF kept oriented by chance, which costs
+    # reachability, shows in a few sets of 30 (docs/rings.md, "Which frames get rings").
+    parser.add_argument("--seeds", type=int, default=30, help="training sets per task (default 30)")
     parser.add_argument("--scenes", type=int, default=10, help="new scenes per training set (default 10)")
     parser.add_argument("--oracle", action="store_true",
                         help=f"also the generator's expected path and per-step geometric median over {ORACLE_DRAWS} "
@@ -86,12 +89,12 @@ def run(args) -> dict:
     from genlfd.datasets import make_two_frame_task
 
     start = time.perf_counter()
-    n_seeds, n_scenes = int(getattr(args, "seeds", 10)), int(getattr(args, "scenes", 10))
+    n_seeds, n_scenes = int(getattr(args, "seeds", 30)), int(getattr(args, "scenes", 10))
     from genlfd.rings import identify_olf
     from genlfd.smoothness import estimate_smoothness as smoothness_of, smooth_path
 
     oracle = bool(getattr(args, "oracle", False))
-    methods = ("ring", "plain", "ring, per-step means", "plain, per-step means", "ring, true flags", "ring, thesis flags", "point rule", "point rule, true flags",
+    methods = ("ring", "plain", "ring, per-step means", "plain, per-step means", "ring, true flags", "ring, turns flags", "point rule", "point rule, true flags",
                "point rule, section 7 as written", "point rule, nearest-plain", "point rule, OF point nearest mean",
                "point rule, lower-index", "point rule, majority-vote", "ring, K radius comps", "ring, smoothed fit",
                "ground truth") + (("expected path (oracle)", "geometric median (oracle)") if oracle else ())
@@ -108,10 +111,10 @@ def run(args) -> dict:
             k_rings = genlfd.RingTPGMM(4, ring_components=4).fit(demos, task.layout)
             # Fitted with the flags given, so every OLF among them has its direction models.
             exact = genlfd.RingTPGMM(4).fit(demos, task.layout, olf_override=truth)
-            # The thesis criteria alone (before the turns criterion confirmed them; docs/rings.md).
-            thesis_flags = [d["thesis_olf"] for d in model.olf_diagnostics_]
-            by_thesis = genlfd.RingTPGMM(4).fit(demos, task.layout, olf_override=thesis_flags)
-            flagged_turns.append(identify_olf(model.tpgmm_, demos, criterion="turns")[0].tolist())
+            # The turns criterion's flags (docs/rings.md) instead of the thesis criteria's.
+            turns_flags = identify_olf(model.tpgmm_, demos, criterion="turns")[0].tolist()
+            by_turns = genlfd.RingTPGMM(4).fit(demos, task.layout, olf_override=turns_flags)
+            flagged_turns.append(turns_flags)
             flagged.append(model.olf_flags_.tolist())
             # Every model's path is reproduced as TaskModel::reproduce does: the most probable path
             # under GMR's per-step Gaussians and the training demonstrations' smoothness.
@@ -137,7 +140,7 @@ def run(args) -> dict:
                 paths["ring, per-step means"].append(model.reproduce(frames)[0])
                 paths["plain, per-step means"].append(model.reproduce(frames, rings=False)[0])
                 paths["ring, true flags"].append(path(exact.reproduce(frames)))
-                paths["ring, thesis flags"].append(path(by_thesis.reproduce(frames)))
+                paths["ring, turns flags"].append(path(by_turns.reproduce(frames)))
                 paths["ground truth"].append(clean[:, 1:])
                 paths["ring, K radius comps"].append(path(k_rings.reproduce(frames)))
                 model.set_params(ring_rule="point")
