@@ -110,7 +110,8 @@ DirectionModel direction_from_arrays(py::handle priors, py::handle means, py::ha
 
 RingTPGMMOptions ring_options(const TPGMM& tmpl, bool classify_smoothing, double eigen_ratio, double angle,
                               double coverage, const std::string& side_rule, int ring_components,
-                              const std::string& of_point, const std::string& ring_rule) {
+                              const std::string& of_point, const std::string& ring_rule,
+                              const std::string& direction_estimate) {
   RingTPGMMOptions o;
   o.ring_components = ring_components;
   o.tpgmm = tmpl.options();
@@ -121,6 +122,7 @@ RingTPGMMOptions ring_options(const TPGMM& tmpl, bool classify_smoothing, double
   o.side_rule = side_rule_from_string(side_rule);
   o.of_point = of_point_from_string(of_point);
   o.ring_rule = ring_rule_from_string(ring_rule);
+  o.direction_estimate = direction_estimate_from_string(direction_estimate);
   o.validate();
   return o;
 }
@@ -154,11 +156,16 @@ void bind_rings(py::module_& m) {
   ring_defaults["side_rule"] = to_string(kRing.side_rule);
   ring_defaults["of_point"] = to_string(kRing.of_point);
   ring_defaults["ring_rule"] = to_string(kRing.ring_rule);
+  ring_defaults["direction_estimate"] = to_string(kRing.direction_estimate);
   m.attr("RING_DEFAULTS") = ring_defaults;
   m.attr("SIDE_RULES") = py::make_tuple(to_string(SideRule::NearestPlain), to_string(SideRule::NearestPrevious),
                                         to_string(SideRule::LowerIndex), to_string(SideRule::MajorityVote));
   m.attr("OF_POINTS") = py::make_tuple(to_string(OFPoint::NearestMean), to_string(OFPoint::NearestPrevious));
   m.attr("RING_RULES") = py::make_tuple(to_string(RingRule::Directed), to_string(RingRule::Point));
+  m.attr("DIRECTION_ESTIMATES") =
+      py::make_tuple(to_string(DirectionEstimate::Demonstrated), to_string(DirectionEstimate::ChanceCorrected));
+  m.def("chance_corrected_length", &chance_corrected_length, py::arg("mean_length"), py::arg("n_demonstrations"),
+        "ring_direction.hpp chance_corrected_length: the chance-corrected length of a mean of M unit directions.");
   py::module_ g = m.def_submodule("ring_geometry", "Ring-to-point geometry (GENLFD.md section 7)");
   g.attr("RING_MIN_DISTANCE") = kRingMinDistance;
   g.def("nearest_on_ring_to_circle", [](py::handle c, double r, py::handle oc, double orad, py::handle hint, int side) {
@@ -250,15 +257,16 @@ void bind_rings(py::module_& m) {
   py::class_<RingTPGMM>(m, "RingTPGMMCore", "C++ ring TP-GMM; use genlfd.RingTPGMM.")
       .def(py::init([](const TPGMM& tmpl, bool classify_smoothing, double eigen_ratio, double angle, double coverage,
                        const std::string& side_rule, int ring_components, const std::string& of_point,
-                       const std::string& ring_rule) {
+                       const std::string& ring_rule, const std::string& direction_estimate) {
              return RingTPGMM(ring_options(tmpl, classify_smoothing, eigen_ratio, angle, coverage, side_rule,
-                                           ring_components, of_point, ring_rule));
+                                           ring_components, of_point, ring_rule, direction_estimate));
            }),
            py::arg("template"), py::arg("classify_smoothing") = kRing.classify_smoothing,
            py::arg("eigen_ratio") = kRing.olf.eigen_ratio, py::arg("angle") = kRing.olf.angle,
            py::arg("coverage") = kRing.olf.coverage, py::arg("side_rule") = to_string(kRing.side_rule),
            py::arg("ring_components") = kRing.ring_components, py::arg("of_point") = to_string(kRing.of_point),
-           py::arg("ring_rule") = to_string(kRing.ring_rule))
+           py::arg("ring_rule") = to_string(kRing.ring_rule),
+           py::arg("direction_estimate") = to_string(kRing.direction_estimate))
       .def("fit", [](RingTPGMM& s, const std::vector<Demonstration>& demos, const DataLayout& layout,
                      const std::map<int, bool>& overrides) {
              py::gil_scoped_release release;  // as TPGMM.fit: the folds of genlfd.held_out.each_fold
@@ -269,7 +277,8 @@ void bind_rings(py::module_& m) {
                                    double coverage, const std::string& side_rule, int ring_components,
                                    const std::vector<bool>& flags, const std::map<int, py::tuple>& rings,
                                    const std::string& of_point, const std::string& ring_rule,
-                                   const std::map<std::pair<int, int>, py::tuple>& directions) {
+                                   const std::map<std::pair<int, int>, py::tuple>& directions,
+                                   const std::string& direction_estimate, int n_demonstrations) {
         std::map<int, RingModel> rm;
         for (const auto& [p, t] : rings) {
           if (t.size() != 3) throw InvalidInput("ring_models: expected (priors, means, covariances) per frame");
@@ -282,13 +291,14 @@ void bind_rings(py::module_& m) {
           dm.emplace(pq, direction_from_arrays(t[0], t[1], t[2]));
         }
         return RingTPGMM::from_parts(ring_options(model, classify_smoothing, eigen_ratio, angle, coverage, side_rule,
-                                                  ring_components, of_point, ring_rule),
-                                     model, flags, std::move(rm), {}, {}, std::move(dm));
+                                                  ring_components, of_point, ring_rule, direction_estimate),
+                                     model, flags, std::move(rm), {}, {}, std::move(dm), n_demonstrations);
       }, py::arg("model"), py::arg("classify_smoothing"), py::arg("eigen_ratio"), py::arg("angle"),
          py::arg("coverage"), py::arg("side_rule"), py::arg("ring_components"), py::arg("olf_flags"),
          py::arg("ring_models"), py::arg("of_point") = to_string(kRing.of_point),
          py::arg("ring_rule") = to_string(kRing.ring_rule),
-         py::arg("direction_models") = std::map<std::pair<int, int>, py::tuple>{})
+         py::arg("direction_models") = std::map<std::pair<int, int>, py::tuple>{},
+         py::arg("direction_estimate") = to_string(kRing.direction_estimate), py::arg("n_demonstrations") = 0)
       .def_property_readonly("fitted", &RingTPGMM::fitted)
       .def_property_readonly("model", [](const RingTPGMM& s) { return s.model(); })
       .def_property_readonly("olf_flags", [](const RingTPGMM& s) { return std::vector<bool>(s.olf_flags()); })
@@ -305,6 +315,12 @@ void bind_rings(py::module_& m) {
       })
       .def_property("ring_rule", [](const RingTPGMM& s) { return to_string(s.options().ring_rule); },
                     [](RingTPGMM& s, const std::string& r) { s.set_ring_rule(ring_rule_from_string(r)); })
+      .def_property("direction_estimate",
+                    [](const RingTPGMM& s) { return to_string(s.options().direction_estimate); },
+                    [](RingTPGMM& s, const std::string& e) {
+                      s.set_direction_estimate(direction_estimate_from_string(e));
+                    })
+      .def_property_readonly("n_demonstrations", &RingTPGMM::n_demonstrations)
       .def_property("side_rule", [](const RingTPGMM& s) { return to_string(s.options().side_rule); },
                     [](RingTPGMM& s, const std::string& r) { s.set_side_rule(side_rule_from_string(r)); })
       .def_property("of_point", [](const RingTPGMM& s) { return to_string(s.options().of_point); },

@@ -1,11 +1,104 @@
 #include "genlfd/ring_direction.hpp"
 
+#include <unsupported/Eigen/SpecialFunctions>
+
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <mutex>
 #include <string>
 
 #include "genlfd/errors.hpp"
 
 namespace genlfd {
+
+std::string to_string(DirectionEstimate e) {
+  return e == DirectionEstimate::Demonstrated ? "demonstrated" : "chance-corrected";
+}
+
+DirectionEstimate direction_estimate_from_string(const std::string& s) {
+  if (s == "demonstrated") return DirectionEstimate::Demonstrated;
+  if (s == "chance-corrected") return DirectionEstimate::ChanceCorrected;
+  throw InvalidInput("direction_estimate must be 'demonstrated' or 'chance-corrected', got '" + s + "'");
+}
+
+namespace {
+
+constexpr int kCorrectionGrid = 1024;  // table intervals over R in [0, 1]
+
+// chance_corrected_length on R = i / kCorrectionGrid. The posterior integrals run over rho with
+// kappa on a geometric grid up to 1e6: the likelihood of M directions of mean length R peaks near
+// kappa = (M - 1) / (2 M (1 - R)), about 2000 at the last grid point below R = 1.
+std::vector<double> correction_table(int M) {
+  std::vector<double> kappa{0.0};
+  for (int i = 0; i < 800; ++i) kappa.push_back(1e-3 * std::pow(1e9, i / 799.0));
+  const std::size_t n = kappa.size();
+  std::vector<double> rho(n), log_i0(n);  // A(kappa) and log(I0(kappa)) - kappa
+  for (std::size_t i = 0; i < n; ++i) {
+    const double i0 = Eigen::numext::bessel_i0e(kappa[i]);
+    rho[i] = Eigen::numext::bessel_i1e(kappa[i]) / i0;
+    log_i0[i] = std::log(i0);
+  }
+  std::vector<double> table(kCorrectionGrid + 1), l(n), g(n);
+  table[0] = 0.0;
+  table[kCorrectionGrid] = 1.0;
+  for (int j = 1; j < kCorrectionGrid; ++j) {
+    const double R = M * static_cast<double>(j) / kCorrectionGrid;
+    double lmax = 0.0;  // kappa = 0 has log-likelihood ratio 0
+    for (std::size_t i = 0; i < n; ++i) {
+      const double x = kappa[i] * R;
+      const double i0x = Eigen::numext::bessel_i0e(x);
+      // log of the likelihood ratio against no preferred side, mu integrated out:
+      // I0(kappa R) / I0(kappa)^M, in exponentially scaled Bessel functions.
+      l[i] = std::log(i0x) + x - M * (log_i0[i] + kappa[i]);
+      g[i] = rho[i] * Eigen::numext::bessel_i1e(x) / i0x;  // E[rho mu . mu_hat | kappa, data]
+      lmax = std::max(lmax, l[i]);
+    }
+    double z = 0.0, m = 0.0;  // trapezoid over rho (uniform prior density 1)
+    for (std::size_t i = 1; i < n; ++i) {
+      const double d = rho[i] - rho[i - 1], a = std::exp(l[i] - lmax), b = std::exp(l[i - 1] - lmax);
+      z += 0.5 * d * (a + b);
+      m += 0.5 * d * (a * g[i] + b * g[i - 1]);
+    }
+    // Bayes factor of "some side" against "none" is z e^lmax; the prior odds are 1.
+    const double p_side = 1.0 / (1.0 + std::exp(-(std::log(z) + lmax)));
+    table[j] = p_side * m / z;
+  }
+  return table;
+}
+
+}  // namespace
+
+double chance_corrected_length(double mean_length, int n_demonstrations) {
+  if (n_demonstrations < 2)
+    throw InvalidInput("chance-corrected direction: needs at least 2 demonstrations, got " +
+                       std::to_string(n_demonstrations));
+  if (!(mean_length >= 0.0 && mean_length <= 1.0))
+    throw InvalidInput("chance-corrected direction: a mean of unit directions has length in [0, 1], got " +
+                       std::to_string(mean_length));
+  static std::mutex mutex;
+  static std::map<int, std::vector<double>> tables;  // never erased: references stay valid
+  const std::vector<double>* table;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    auto it = tables.find(n_demonstrations);
+    if (it == tables.end()) it = tables.emplace(n_demonstrations, correction_table(n_demonstrations)).first;
+    table = &it->second;
+  }
+  const double x = mean_length * kCorrectionGrid;
+  const int i = std::min(static_cast<int>(x), kCorrectionGrid - 1);
+  return (*table)[i] + (x - i) * ((*table)[i + 1] - (*table)[i]);
+}
+
+DirectionStep chance_corrected(const DirectionStep& step, int n_demonstrations) {
+  DirectionStep out = step;
+  const double len = std::min(step.direction.norm(), 1.0);  // step() clips it; rounding aside
+  // At most len, so the kept second moment leaves a positive semi-definite covariance.
+  const double corrected = std::min(chance_corrected_length(len, n_demonstrations), len);
+  if (len > 0.0) out.direction *= corrected / len;
+  out.direction_cov += step.direction * step.direction.transpose() - out.direction * out.direction.transpose();
+  return out;
+}
 
 DirectionModel::DirectionModel(GMM gmm) : gmm_(std::move(gmm)) {
   if (gmm_.means.rows() != 4)

@@ -131,6 +131,8 @@ std::string ring_model_to_json(const RingTPGMM& model) {
   rs["side_rule"] = to_string(o.side_rule);
   rs["of_point"] = to_string(o.of_point);
   rs["ring_rule"] = to_string(o.ring_rule);
+  rs["direction_estimate"] = to_string(o.direction_estimate);
+  rs["n_demonstrations"] = model.n_demonstrations();
   rs["ring_components"] = o.ring_components;
   json flags = json::array();
   for (bool f : model.olf_flags()) flags.push_back(f);
@@ -214,6 +216,13 @@ RingTPGMM ring_model_from_json(const std::string& text, const std::string& sourc
       if (!rr.is_string()) r.fail("ring_rule", "expected a string");
       o.ring_rule = ring_rule_from_string(rr.get<std::string>());
     }
+    // Before version 3 the direction was always taken as demonstrated.
+    o.direction_estimate = DirectionEstimate::Demonstrated;
+    if (ver.get<long long>() >= 3) {
+      const json& de = r.key(rs, "section", "direction_estimate");
+      if (!de.is_string()) r.fail("direction_estimate", "expected a string");
+      o.direction_estimate = direction_estimate_from_string(de.get<std::string>());
+    }
     o.validate();
   } catch (const InvalidInput& e) {
     r.fail("options", e.what());
@@ -259,6 +268,14 @@ RingTPGMM ring_model_from_json(const std::string& text, const std::string& sourc
     }
   }
 
+  int n_demonstrations = 0;
+  if (ver.get<long long>() >= 3) {
+    const json& nd = r.key(rs, "section", "n_demonstrations");
+    if (!nd.is_number_integer() || nd.get<long long>() < 0 || nd.get<long long>() > 1000000)
+      r.fail("n_demonstrations", "expected the number of training demonstrations, an integer >= 0");
+    n_demonstrations = static_cast<int>(nd.get<long long>());
+  }
+
   std::vector<FrameDiagnostics> diag;
   if (rs.contains("diagnostics")) {
     const json& jd = r.array(rs["diagnostics"], "diagnostics", P);
@@ -299,7 +316,7 @@ RingTPGMM ring_model_from_json(const std::string& text, const std::string& sourc
   }
   try {
     return RingTPGMM::from_parts(o, std::move(core), std::move(flags), std::move(rings), std::move(diag), std::move(votes),
-                                std::move(directions));
+                                std::move(directions), n_demonstrations);
   } catch (const InvalidInput& e) {
     r.fail("parts", e.what());
   }

@@ -139,6 +139,7 @@ RingTPGMM& RingTPGMM::fit(const std::vector<Demonstration>& demos, const DataLay
   diagnostics_ = std::move(diag);
   rings_ = std::move(rings);
   directions_ = std::move(directions);
+  n_demonstrations_ = static_cast<int>(demos.size());
   votes_ = training_votes(demos, layout);
   prepare();
   return *this;
@@ -146,7 +147,7 @@ RingTPGMM& RingTPGMM::fit(const std::vector<Demonstration>& demos, const DataLay
 
 RingTPGMM RingTPGMM::from_parts(RingTPGMMOptions options, TPGMM model, std::vector<bool> olf_flags,
                                 std::map<int, RingModel> ring_models, std::vector<FrameDiagnostics> diagnostics,
-                                SideVotes votes, DirectionModels directions) {
+                                SideVotes votes, DirectionModels directions, int n_demonstrations) {
   RingTPGMM out(std::move(options));
   if (!model.fitted()) throw InvalidInput("RingTPGMM: the TP-GMM part is not fitted");
   const int P = model.n_frames();
@@ -178,7 +179,11 @@ RingTPGMM RingTPGMM::from_parts(RingTPGMMOptions options, TPGMM model, std::vect
     if (model.layout().n_spatial() != 2)
       throw InvalidInput("RingTPGMM: direction models need a planar layout");
   }
+  if (n_demonstrations < 0)
+    throw InvalidInput("RingTPGMM: n_demonstrations must be >= 0 (0 if unknown), got " + std::to_string(n_demonstrations));
   out.model_ = std::move(model);
+  out.n_demonstrations_ = n_demonstrations;
+  out.set_direction_estimate(out.options_.direction_estimate);
   out.olf_ = std::move(olf_flags);
   out.directions_ = std::move(directions);
   out.rings_ = std::move(ring_models);
@@ -200,6 +205,14 @@ void RingTPGMM::set_side_rule(SideRule rule) {
                              " (fit on equal-length demonstrations)");
   }
   options_.side_rule = rule;
+}
+
+void RingTPGMM::set_direction_estimate(DirectionEstimate estimate) {
+  if (estimate == DirectionEstimate::ChanceCorrected && fitted() && n_demonstrations_ < 2)
+    throw InvalidInput("RingTPGMM: the chance-corrected direction needs the number of training demonstrations (>= 2), "
+                       "which this model does not record (" + std::to_string(n_demonstrations_) +
+                       "); refit it, or keep direction_estimate 'demonstrated'");
+  options_.direction_estimate = estimate;
 }
 
 void RingTPGMM::prepare() {

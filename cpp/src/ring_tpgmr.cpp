@@ -35,6 +35,7 @@ struct StepInputs {
   RingRule ring_rule = RingRule::Point;
   std::vector<std::vector<DirectionInput>> directions;  // per frame (OLF only, RingRule::Directed)
   std::vector<double> scale;                            // per frame: sqrt(|det A_xy|)
+  int chance_correction = 0;  // M for DirectionEstimate::ChanceCorrected, 0 for Demonstrated
 };
 
 // The directed ring of OLF p at step t (RingRule::Directed): the Gaussian of its first direction
@@ -47,7 +48,9 @@ bool directed_ring(const StepInputs& in, int p, Eigen::Index t, const Eigen::Vec
   for (const DirectionInput& d : in.directions[p]) {
     const Eigen::Vector2d& bq = origins[d.reference];
     if (!((bq - bp).norm() >= kDirectionMinDistance)) continue;  // no direction between them in this scene
-    directed_gaussian(DirectionModel::step(*d.means, *d.covs, t), bp, bq, in.scale[p], mean, cov);
+    DirectionStep step = DirectionModel::step(*d.means, *d.covs, t);
+    if (in.chance_correction > 0) step = chance_corrected(step, in.chance_correction);
+    directed_gaussian(step, bp, bq, in.scale[p], mean, cov);
     cov.diagonal().array() += kDirectedCovarianceFloor;
     precision = cov.inverse();  // 2 x 2 SPD (floored): the closed form is exact enough
     info = precision * mean;
@@ -270,6 +273,7 @@ Reproduction RingTPGMM::reproduce(const std::vector<Frame>& frames, const Eigen:
       in.ring_var[p] *= s2;
     }
     in.ring_rule = options_.ring_rule;
+    if (options_.direction_estimate == DirectionEstimate::ChanceCorrected) in.chance_correction = n_demonstrations_;
     in.directions.assign(P, {});
     in.scale.assign(P, 1.0);
     if (in.ring_rule == RingRule::Directed) {

@@ -18,7 +18,7 @@ Two settings depart from the core's defaults, both measured on the simulated pic
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Optional, Sequence
 
 import numpy as np
 
@@ -53,13 +53,16 @@ def fit_pipeline_tpgmm(paths: Sequence[np.ndarray], frames: Sequence[Sequence], 
                                         n_components=n_components, reg=REG, random_state=seed)
 
 
-def fit(kind: str, demos, n_components: int, seed: int, yaw_order: int = 0):
-    """The model ``kind`` ("tpgmm": :func:`fit_pipeline_tpgmm`; "ring": a ring TP-GMM) fitted on
-    ``demos`` with K ``n_components``; ``yaw_order`` as :func:`genlfd.task_model.model_layout`."""
+def fit(kind: str, demos, n_components: int, seed: int, yaw_order: int = 0, direction_estimate: Optional[str] = None):
+    """The model ``kind`` ("tpgmm": :func:`fit_pipeline_tpgmm`; "ring": a ring TP-GMM, with
+    ``direction_estimate`` as :class:`genlfd.RingTPGMM`'s, None: its default) fitted on ``demos``
+    with K ``n_components``; ``yaw_order`` as :func:`genlfd.task_model.model_layout`."""
     import genlfd
 
     if kind == "ring":
-        return genlfd.RingTPGMM(n_components=n_components, random_state=seed).fit(demos, model_layout(yaw_order))
+        options = {} if direction_estimate is None else {"direction_estimate": direction_estimate}
+        return genlfd.RingTPGMM(n_components=n_components, random_state=seed, **options).fit(demos,
+                                                                                             model_layout(yaw_order))
     return fit_pipeline_tpgmm([d.path for d in demos], [d.frames for d in demos], model_layout(yaw_order),
                               n_components, seed)
 

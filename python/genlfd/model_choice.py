@@ -8,8 +8,8 @@ average the x-y distance over the held-out demonstrations. Five demonstrations c
 almost any model; a held-out one tells a model that generalises from one that memorises. Among
 the candidates, the *simplest* whose held-out error lies within one standard error of the best
 wins (the one-standard-error rule): a plain TP-GMM before a ring model, larger groups before
-smaller. K, and where a ring model's rings sit, take the least held-out error
-(:func:`genlfd.held_out.least_error`). A more complex choice must earn its place by more than
+smaller. K, where a ring model's rings sit and how it takes the direction a new path leaves an
+orientation-less frame in take the least held-out error (:func:`genlfd.held_out.least_error`). A more complex choice must earn its place by more than
 the noise of five folds.
 
 The fits are the core's (``genlfd.TPGMM`` through :func:`genlfd.fitting.fit_pipeline_tpgmm`,
@@ -29,6 +29,7 @@ from genlfd.held_out import AS_REGRESSED, Scoring, each_fold, least_error, one_s
 KINDS = ("tpgmm", "ring")  # simplest first
 COMPONENT_GRID = (4, 6, 8, 10, 12)  # K tried; 8-12 measured alike on the ends (genlfd.fitting)
 GROUP_SIZES = (2, 1)  # smallest group of a lead, simplest (fewest, sturdiest leads) first
+DIRECTION_ESTIMATES = ("demonstrated", "chance-corrected")  # genlfd.RingTPGMM's, the default first
 
 
 def ring_specs(specs: Sequence, anchored: Sequence[str] = ()) -> list:
@@ -53,23 +54,30 @@ def ring_specs(specs: Sequence, anchored: Sequence[str] = ()) -> list:
 
 
 def ring_leave_one_out_costs(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
-                             seed: int, ring_rule: Optional[str] = None, scoring: Scoring = AS_REGRESSED) -> np.ndarray:
+                             seed: int, ring_rule: Optional[str] = None, scoring: Scoring = AS_REGRESSED,
+                             direction_estimate: str = DIRECTION_ESTIMATES[0]) -> np.ndarray:
     """Per held-out demonstration (M,), the mean x-y distance (metres) between it and its
     reproduction by a ring TP-GMM fitted on the others (frames from ``specs`` at ``lead_poses``
-    (M, P, 3)), rings included; ``ring_rule`` as :class:`genlfd.RingTPGMM` (None: its default);
-    ``scoring`` as :func:`genlfd.orientation.leave_one_out_costs`."""
-    held = ring_held_out_reproductions(paths, lead_poses, specs, n_components, seed, ring_rule, scoring)
+    (M, P, 3)), rings included; ``ring_rule`` as :class:`genlfd.RingTPGMM` (None: its default),
+    ``direction_estimate`` as its ``direction_estimate``; ``scoring`` as
+    :func:`genlfd.orientation.leave_one_out_costs`."""
+    held = ring_held_out_reproductions(paths, lead_poses, specs, n_components, seed, ring_rule, scoring,
+                                       direction_estimate)
     return np.array([scoring.cost(r, p) for r, p in zip(held, np.asarray(paths, float))])
 
 
 def ring_held_out_reproductions(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, n_components: int,
-                                seed: int, ring_rule: Optional[str] = None, scoring: Scoring = AS_REGRESSED) -> list:
+                                seed: int, ring_rule: Optional[str] = None, scoring: Scoring = AS_REGRESSED,
+                                direction_estimate: str = DIRECTION_ESTIMATES[0]) -> list:
     """Per demonstration, its reproduction as regressed (T, D - 1) by the ring TP-GMM of
     :func:`ring_leave_one_out_costs` fitted on the others; from ``scoring``'s cache when it was
-    judged before."""
+    judged before. Each fold's fit is reproduced under every direction estimate at once (the
+    estimate changes the reproduction, not the fit), so judging the other costs no fit."""
     import genlfd
     from genlfd.task_model import model_frames, model_layout
 
+    if direction_estimate not in DIRECTION_ESTIMATES:
+        raise InvalidInput(f"direction_estimate must be one of {DIRECTION_ESTIMATES}, got {direction_estimate!r}")
     paths, lead_poses = np.asarray(paths, float), np.asarray(lead_poses, float)
     M = len(paths)
 
@@ -81,11 +89,17 @@ def ring_held_out_reproductions(paths: np.ndarray, lead_poses: np.ndarray, specs
             demos = [genlfd.Demonstration(np.ascontiguousarray(paths[m]), frames[m]) for m in range(M) if m != held]
             fitted = genlfd.RingTPGMM(n_components=n_components, random_state=seed, **options).fit(demos,
                                                                                                    model_layout(0))
-            return np.asarray(fitted.reproduce(frames[held], t=paths[held][:, 0])[0])
+            out = {}
+            for estimate in DIRECTION_ESTIMATES:
+                fitted.set_params(direction_estimate=estimate)
+                out[estimate] = np.asarray(fitted.reproduce(frames[held], t=paths[held][:, 0])[0])
+            return out
 
-        return each_fold(held_out, M)
+        folds = each_fold(held_out, M)
+        return {estimate: [f[estimate] for f in folds] for estimate in DIRECTION_ESTIMATES}
 
-    return scoring.reproductions(reproductions, "ring", ring_rule, paths, lead_poses, list(specs), n_components, seed)
+    return scoring.reproductions(reproductions, "ring", ring_rule, paths, lead_poses, list(specs), n_components,
+                                 seed)[direction_estimate]
 
 
 def _row(kind: str, k: int, folds: Optional[np.ndarray], error: Optional[str] = None) -> dict:
@@ -105,8 +119,12 @@ def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, see
     about ten plain ones (a smoothed classifying fit and a radius GMM per frame besides), so the
     ring model is judged at that K only: with its frames at their leads, then with each frame the
     plain choice anchored moved to its anchor in turn, kept there when that lowers the held-out
-    error (:func:`ring_specs`; the least error, as for K). Then the ring model must beat the
-    plain one by more than one standard error to be chosen.
+    error (:func:`ring_specs`; the least error, as for K), then with its direction chance-corrected
+    (``genlfd.RingTPGMM(direction_estimate=...)``), kept when that lowers the error: a few
+    teachers who leave a frame towards one side by chance and ones who prefer that side look
+    alike, and only a demonstration left out tells which generalises (docs/rings.md "Chance
+    agreement"). Then the ring model must beat the plain one by more than one standard error to
+    be chosen.
 
     Parameters
     ----------
@@ -132,9 +150,12 @@ def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, see
     anchored : list of str
         The frames the ring model puts at their anchors (:func:`ring_specs`); empty when it was
         not judged.
+    direction_estimate : str
+        The ring model's (one of :data:`DIRECTION_ESTIMATES`; the first when it was not judged).
     table : list of dict
         Per candidate: ``model``, ``n_components``, ``loo_cost_m`` and ``loo_se_m`` (metres; None
-        with an ``error`` when the fit failed), in the order tried; ring rows also ``anchored``.
+        with an ``error`` when the fit failed), in the order tried; ring rows also ``anchored``
+        and ``direction_estimate``.
     """
     from genlfd.orientation import leave_one_out_costs
 
@@ -146,17 +167,20 @@ def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, see
     if not kinds or any(k not in KINDS for k in kinds) or not components or min(components) < 1:
         raise InvalidInput(f"kinds must be among {KINDS} and components positive, got {kinds} and {components}")
 
-    def judged(kind: str, k: int, anchored: Sequence[str] = ()) -> dict:
+    def judged(kind: str, k: int, anchored: Sequence[str] = (), estimate: str = DIRECTION_ESTIMATES[0]) -> dict:
         try:
             if kind == "tpgmm":
                 return _row(kind, k, leave_one_out_costs(paths, lead_poses, specs, k, seed, scoring))
             row = _row(kind, k, ring_leave_one_out_costs(paths, lead_poses, ring_specs(specs, anchored), k, seed,
-                                                         scoring=scoring))
+                                                         scoring=scoring, direction_estimate=estimate))
         except GenlfdError as e:  # e.g. too few samples for K components: that candidate is out
             row = _row(kind, k, None, f"{type(e).__name__}: {e}")
         if kind == "ring":
-            row["anchored"] = list(anchored)
+            row.update(anchored=list(anchored), direction_estimate=estimate)
         return row
+
+    def lower(trial: dict, than: dict) -> bool:
+        return trial["loo_cost_m"] is not None and (than["loo_cost_m"] is None or trial["loo_cost_m"] < than["loo_cost_m"])
 
     table: list = []
     if len(components) > 1:
@@ -165,7 +189,7 @@ def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, see
     else:
         k_best = components[0]
     if len(kinds) == 1:
-        return kinds[0], k_best, [], table
+        return kinds[0], k_best, [], DIRECTION_ESTIMATES[0], table
     plain = next((r for r in table if r["n_components"] == k_best), None)
     if plain is None:
         plain = judged("tpgmm", k_best)
@@ -177,10 +201,15 @@ def choose_model(paths: np.ndarray, lead_poses: np.ndarray, specs: Sequence, see
             continue
         trial = judged("ring", k_best, ring["anchored"] + [s.name])
         table.append(trial)
-        if trial["loo_cost_m"] is not None and (ring["loo_cost_m"] is None or trial["loo_cost_m"] < ring["loo_cost_m"]):
+        if lower(trial, ring):
+            ring = trial
+    for estimate in DIRECTION_ESTIMATES[1:]:  # the same fits, reproduced with the direction so taken
+        trial = judged("ring", k_best, ring["anchored"], estimate)
+        table.append(trial)
+        if lower(trial, ring):
             ring = trial
     best = one_standard_error([plain, ring], lambda r: (KINDS.index(r["model"]),))
-    return best["model"], k_best, ring["anchored"], table
+    return best["model"], k_best, ring["anchored"], ring["direction_estimate"], table
 
 
 def still_steps(paths: Sequence[np.ndarray]) -> int:
@@ -263,5 +292,5 @@ def choose_group_size(rows: Sequence[dict]) -> dict:
     return one_standard_error(rows, lambda r: -r["min_group_size"])
 
 
-__all__ = ["COMPONENT_GRID", "GROUP_SIZES", "KINDS", "choose_group_size", "choose_model", "choose_timing",
+__all__ = ["COMPONENT_GRID", "DIRECTION_ESTIMATES", "GROUP_SIZES", "KINDS", "choose_group_size", "choose_model", "choose_timing",
            "ring_held_out_reproductions", "ring_leave_one_out_costs", "ring_specs", "still_steps", "timing_row"]

@@ -245,10 +245,11 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
         kind, n, specs, model_choices = _choose_model(np.stack(paths), poses, specs, model, n_components, seed,
                                                       has_yaw, scoring)
         out["choices"].update(model_choices)
-        out.update(specs=specs, poses=poses, model=kind, n_components=n)
+        estimate = model_choices.get("direction_estimate", {}).get("value")
+        out.update(specs=specs, poses=poses, model=kind, n_components=n, direction_estimate=estimate)
         # The held-out reproductions of the model chosen: its timing is judged on them, then its
         # obstacles (:func:`genlfd.obstacle_choice.find_obstacles`).
-        out["held"] = _held_out(kind, paths, poses, specs, n, seed, scoring) if len(tr) >= 3 else None
+        out["held"] = _held_out(kind, paths, poses, specs, n, seed, scoring, estimate) if len(tr) >= 3 else None
         return out
 
     passes = {t: settings(Scoring(t, cache)) for t in timings}
@@ -258,6 +259,7 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
     summary.update(chosen_pass["info"])
     specs, poses = chosen_pass["specs"], chosen_pass["poses"]
     model, n_components = chosen_pass["model"], chosen_pass["n_components"]
+    direction_estimate = chosen_pass["direction_estimate"]
     summary.update(model=model, n_components=int(n_components), choices=choices)
     yaw_order = 0
     if model == "tpgmm" and has_yaw:
@@ -266,7 +268,7 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
         summary["yaw_order"] = yaw_order
     model_paths = [_with_yaw(p, y, yaw_order) for p, y in zip(paths, yaw)] if yaw_order else paths
     demos = demonstrations(model_paths, poses, specs, yaw_order)
-    fitted = fit(model, demos, n_components, seed, yaw_order)
+    fitted = fit(model, demos, n_components, seed, yaw_order, direction_estimate)
     if model == "ring":  # which frames the ring model itself found orientation-less (GENLFD.md 5)
         summary["olf_flags"] = {s.name: bool(f) for s, f in zip(specs, fitted.olf_flags_)}
     held = chosen_pass["held"]
@@ -288,7 +290,8 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
             # wandered (30 workcell scenes: success 0.93 against 0.97).
             data = [_with_yaw(p, y, yaw_order) for p, y in zip(paths, yaw)] if yaw_order else paths
             model_paths, summary["straightened"] = without_detours(data, detours)
-            fitted = fit(model, demonstrations(model_paths, poses, specs, yaw_order), n_components, seed, yaw_order)
+            fitted = fit(model, demonstrations(model_paths, poses, specs, yaw_order), n_components, seed, yaw_order,
+                         direction_estimate)
     summary["obstacles"] = [o.to_dict() for o in obstacles]
     # How smoothly the teacher moved, from the paths the model learns (t, x, y, z): the reproduction
     # is the most probable path under it and GMR's per-step Gaussians (genlfd/smoothness.hpp).
@@ -310,19 +313,25 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
     return task_model, summary
 
 
-def _held_out(kind: str, paths, poses, specs, n_components: int, seed: int, scoring: Scoring) -> list:
+def _held_out(kind: str, paths, poses, specs, n_components: int, seed: int, scoring: Scoring,
+              direction_estimate: Optional[str] = None) -> list:
     """Per demonstration, its reproduction (T, >= 4: t, x, y, z, ...) by the model fitted on the
-    others, as regressed: the ones ``kind``'s choice judged, from ``scoring``'s cache. Positions
+    others, as regressed: the ones ``kind``'s choice judged (a ring model's with
+    ``direction_estimate``, None: the default), from ``scoring``'s cache. Positions
     only: frames given by pose (no localiser), and no yaw, whose rotated axes couple into x-y
     through the covariances (held out, 0.09-0.12 m off with the yaw against 0.01-0.07 m without,
     measured on the obstacle task)."""
     from genlfd.model_choice import ring_held_out_reproductions
     from genlfd.orientation import held_out_reproductions
 
-    reproduce = ring_held_out_reproductions if kind == "ring" else held_out_reproductions
     paths = np.stack(paths)
-    return [np.column_stack([p[:, 0], r]) for p, r in
-            zip(paths, reproduce(paths, poses, specs, n_components, seed, scoring=scoring))]
+    if kind == "ring":
+        held = ring_held_out_reproductions(paths, poses, specs, n_components, seed, scoring=scoring,
+                                           **({} if direction_estimate is None else
+                                              {"direction_estimate": direction_estimate}))
+    else:
+        held = held_out_reproductions(paths, poses, specs, n_components, seed, scoring=scoring)
+    return [np.column_stack([p[:, 0], r]) for p, r in zip(paths, held)]
 
 
 def _timings_to_judge(paths, timing: Optional[str]) -> list:
@@ -386,7 +395,7 @@ def _choose_model(paths: np.ndarray, poses: np.ndarray, specs, model: Optional[s
         out.setdefault("n_components", {"value": DEFAULT_COMPONENTS, "by": "default", "why": why})
         kind, k = out["model"]["value"], out["n_components"]["value"]
         return kind, k, ring_specs(specs) if kind == "ring" else specs, out
-    kind, k, anchored, table = choose_model(paths, poses, specs, seed, kinds, grid, scoring)
+    kind, k, anchored, estimate, table = choose_model(paths, poses, specs, seed, kinds, grid, scoring)
     if "n_components" not in out:
         out["n_components"] = {"value": int(k), "by": "leave-one-out", "why": "the least held-out error (plain "
                                "TP-GMM; a mean over the path, which does not see the grasp, so no simpler K "
@@ -400,6 +409,11 @@ def _choose_model(paths: np.ndarray, poses: np.ndarray, specs, model: Optional[s
                     "; its rings round the leads") + " (each anchor tried: the least held-out error)"
         out["model"] = {"value": kind, "by": "leave-one-out", "why": why, "table":
                         [r for r in table if r["n_components"] == k]}
+    if kind == "ring":
+        out["direction_estimate"] = {"value": estimate, "by": "leave-one-out", "why": (
+            "the least held-out error of the ring model with the direction a path leaves an orientation-less frame in "
+            "taken as the demonstrations show it, and chance-corrected (a few teachers agree on a side by chance)"),
+            "table": [r for r in table if r["model"] == "ring" and r["anchored"] == list(anchored)]}
     return kind, int(k), ring_specs(specs, anchored) if kind == "ring" else specs, out
 
 

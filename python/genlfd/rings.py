@@ -19,18 +19,20 @@ from genlfd._params import Params, as_path
 from genlfd.errors import InvalidInput, NotFittedError
 from genlfd.tpgmm import TPGMM, _as_demonstrations
 
-__all__ = ["RingTPGMM", "RingModel", "DirectionModel", "SIDE_RULES", "OF_POINTS", "RING_RULES", "identify_olf"]
+__all__ = ["RingTPGMM", "RingModel", "DirectionModel", "SIDE_RULES", "OF_POINTS", "RING_RULES", "DIRECTION_ESTIMATES",
+           "identify_olf"]
 
 SIDE_RULES = _genlfd.SIDE_RULES  # the core's choices (ring_tpgmm.hpp)
 OF_POINTS = _genlfd.OF_POINTS
 RING_RULES = _genlfd.RING_RULES
+DIRECTION_ESTIMATES = _genlfd.DIRECTION_ESTIMATES
 _D, _R = _genlfd.TPGMM_DEFAULTS, _genlfd.RING_DEFAULTS  # the core's option defaults
-_LIVE = ("side_rule", "of_point", "ring_rule")  # reproduction-time choices: applied to a fitted model at once
+_LIVE = ("side_rule", "of_point", "ring_rule", "direction_estimate")  # reproduction-time choices: applied to a fitted model at once
 
 _TPGMM_PARAMS = ("n_components", "reg", "tol", "min_iter", "max_iter", "init", "smoothing",
                  "smoothing_window", "smoothing_weight", "random_state")
 _RING_PARAMS = ("classify_smoothing", "eigen_ratio", "angle", "coverage", "side_rule", "ring_components", "of_point",
-                "ring_rule")
+                "ring_rule", "direction_estimate")
 
 
 class RingModel(NamedTuple):
@@ -108,6 +110,12 @@ class RingTPGMM(Params):
         or GENLFD.md 7's point on the ring chosen against the other frames (``side_rule``,
         ``of_point``). "directed" is the default: measured closer to the ground truth than both
         "point" and the plain product (docs/rings.md).
+    direction_estimate : {"demonstrated", "chance-corrected"}, default "demonstrated"
+        How ``ring_rule="directed"`` takes the direction a new path leaves an OLF in: the training
+        demonstrations' regressed mean, or its posterior mean allowing that the teachers have no
+        preferred side (:func:`genlfd._genlfd.chance_corrected_length`), which stops a path from
+        following the chance agreement of a few demonstrations out and back (docs/rings.md
+        "Chance agreement"). ``genlfd train`` chooses it by held-out error.
 
     Attributes
     ----------
@@ -123,6 +131,8 @@ class RingTPGMM(Params):
         zero C_t), "covers_all", "narrow", "aligned", "oriented"}, ...]}`` per frame.
     ring_models_ : dict of int -> RingModel
         Radius model of every planar frame (OLF or not, so flags can be overridden).
+    n_demonstrations_ : int
+        How many demonstrations the model was fitted on (0 for a file that does not record it).
     direction_models_ : dict of (int, int) -> DirectionModel
         Direction model (frame, reference) of every frame flagged OLF towards every other planar
         frame whose origin never coincides with it in training (a flag turned on later without
@@ -139,7 +149,7 @@ class RingTPGMM(Params):
                  classify_smoothing: bool = _R["classify_smoothing"], eigen_ratio: float = _R["eigen_ratio"],
                  angle: float = _R["angle"], coverage: float = _R["coverage"], side_rule: str = _R["side_rule"],
                  ring_components: Optional[int] = None, of_point: str = _R["of_point"],
-                 ring_rule: str = _R["ring_rule"]):
+                 ring_rule: str = _R["ring_rule"], direction_estimate: str = _R["direction_estimate"]):
         self.n_components = n_components
         self.reg = reg
         self.tol = tol
@@ -158,10 +168,12 @@ class RingTPGMM(Params):
         self.ring_components = ring_components
         self.of_point = of_point
         self.ring_rule = ring_rule
+        self.direction_estimate = direction_estimate
         self._core = None
 
     def set_params(self, **params) -> "RingTPGMM":
-        """Set hyper-parameters; ``side_rule``, ``of_point`` and ``ring_rule`` also apply to a fitted model at once."""
+        """Set hyper-parameters; ``side_rule``, ``of_point``, ``ring_rule`` and ``direction_estimate`` also apply
+        to a fitted model at once."""
         for k, v in params.items():
             if k in _LIVE and self._core is not None:
                 self._check_choice(k, v)
@@ -175,7 +187,8 @@ class RingTPGMM(Params):
 
     @staticmethod
     def _check_choice(name: str, value) -> None:
-        allowed = {"side_rule": SIDE_RULES, "of_point": OF_POINTS, "ring_rule": RING_RULES}[name]
+        allowed = {"side_rule": SIDE_RULES, "of_point": OF_POINTS, "ring_rule": RING_RULES,
+                   "direction_estimate": DIRECTION_ESTIMATES}[name]
         if value not in allowed:
             raise InvalidInput(f"{name}: expected one of {allowed}, got {value!r}")
 
@@ -192,6 +205,7 @@ class RingTPGMM(Params):
         opts["side_rule"] = self.side_rule
         opts["of_point"] = self.of_point
         opts["ring_rule"] = self.ring_rule
+        opts["direction_estimate"] = self.direction_estimate
         rc = self.ring_components
         if rc is not None and (isinstance(rc, bool) or not isinstance(rc, (int, np.integer)) or rc < 1):
             raise InvalidInput(f"ring_components: expected None or an integer >= 1, got {rc!r}")
@@ -237,6 +251,7 @@ class RingTPGMM(Params):
         self.layout_ = self.tpgmm_.layout_
         self.time_grid_ = self.tpgmm_.time_grid_
         self.olf_flags_ = np.array(core.olf_flags, dtype=bool)
+        self.n_demonstrations_ = int(core.n_demonstrations)
         self.olf_diagnostics_ = core.diagnostics
         self.ring_models_ = {int(p): RingModel(*arrs) for p, arrs in core.ring_models.items()}
         self.direction_models_ = {(int(p), int(q)): DirectionModel(*arrs)
@@ -284,12 +299,14 @@ class RingTPGMM(Params):
     # --- assembling and files ----------------------------------------------------------------
     @classmethod
     def from_parts(cls, tpgmm: TPGMM, olf_flags: Sequence[bool], ring_models: Mapping[int, RingModel],
-                   direction_models: Optional[Mapping[tuple, DirectionModel]] = None, **params) -> "RingTPGMM":
+                   direction_models: Optional[Mapping[tuple, DirectionModel]] = None, n_demonstrations: int = 0,
+                   **params) -> "RingTPGMM":
         """A model from a fitted TPGMM, per-frame flags, radius and direction models (tests, hand-made models).
 
         Every frame flagged OLF needs a ring model; ``direction_models`` maps (frame, reference)
         to a :class:`DirectionModel` (an OLF without any reproduces by the point rule);
-        ``params`` are the hyper-parameters.
+        ``n_demonstrations`` is how many the parts were fitted on (0: unknown, which
+        ``direction_estimate="chance-corrected"`` cannot use); ``params`` are the hyper-parameters.
         """
         self = cls(**{k: v for k, v in tpgmm.get_params().items() if k in _TPGMM_PARAMS}, **params)
         model = tpgmm._fitted("RingTPGMM.from_parts")
@@ -300,7 +317,8 @@ class RingTPGMM(Params):
                 raise InvalidInput(f"direction_models: keys must be (frame, reference) pairs, got {key!r}")
             dirs[(int(key[0]), int(key[1]))] = tuple(np.asarray(a, dtype=float) for a in dm)
         core = _genlfd.RingTPGMMCore.from_parts(model, olf_flags=[bool(f) for f in olf_flags], ring_models=rings,
-                                                direction_models=dirs, **self._ring_options())
+                                                direction_models=dirs, n_demonstrations=int(n_demonstrations),
+                                                **self._ring_options())
         self._set_core(core)
         return self
 
@@ -329,6 +347,7 @@ class RingTPGMM(Params):
         self.side_rule = section["side_rule"]
         self.of_point = section.get("of_point", "nearest-mean")
         self.ring_rule = section.get("ring_rule", "point")  # version 1 files predate directed rings
+        self.direction_estimate = section.get("direction_estimate", "demonstrated")  # version 3 added it
         self.ring_components = section["ring_components"] or None
         self._set_core(core)
         return self

@@ -328,6 +328,32 @@ TEST_CASE("directed ring Gaussian: moments of a ring with a known or a uniform d
   CHECK_THROWS_AS(directed_gaussian(s, b, q, 0.0, mean, cov), InvalidInput);
 }
 
+TEST_CASE("chance-corrected direction: shorter along the same line, second moment kept", "[rings][directed]") {
+  CHECK(to_string(DirectionEstimate::ChanceCorrected) == "chance-corrected");
+  CHECK(direction_estimate_from_string("demonstrated") == DirectionEstimate::Demonstrated);
+  CHECK_THROWS_AS(direction_estimate_from_string("guessed"), InvalidInput);
+  DirectionStep s;
+  s.radius = 0.3;
+  s.radius_var = 0.02;
+  s.direction = Vector2d(0.27, -0.36);  // length 0.45: what five random sides give by chance
+  s.direction_cov << 0.3, 0.05, 0.05, 0.4;
+  const DirectionStep c = chance_corrected(s, 5);
+  const double len = chance_corrected_length(0.45, 5);
+  CHECK(len < 0.45);
+  CHECK((c.direction - s.direction * (len / 0.45)).norm() < 1e-12);
+  const Eigen::Matrix2d second = s.direction_cov + s.direction * s.direction.transpose();
+  CHECK((c.direction_cov + c.direction * c.direction.transpose() - second).norm() < 1e-12);
+  CHECK(c.radius == s.radius);
+  CHECK(c.radius_var == s.radius_var);
+  // A direction every demonstration shares is left as it is; no direction stays none.
+  s.direction = Vector2d(0.6, 0.8);
+  CHECK((chance_corrected(s, 5).direction - s.direction).norm() < 1e-12);
+  s.direction.setZero();
+  CHECK(chance_corrected(s, 5).direction.norm() == 0.0);
+  CHECK_THROWS_AS(chance_corrected(s, 1), InvalidInput);
+  CHECK_THROWS_AS(chance_corrected_length(1.5, 5), InvalidInput);
+}
+
 TEST_CASE("directed ring models: round trip, version 1 files and bad parts", "[rings][directed]") {
   const Eigen::RowVectorXd grid = Eigen::RowVectorXd::LinSpaced(11, 0.0, 2.0);
   TPGMMOptions o;

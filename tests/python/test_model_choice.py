@@ -207,6 +207,19 @@ def test_the_summary_and_the_printout_say_what_and_why(ring_task, capsys):
     assert ring_task[0].info["choices"] == summary["choices"]  # kept in the model file's metadata
 
 
+def test_the_ring_models_direction_estimate_is_the_one_of_least_held_out_error(ring_task, capsys):
+    from genlfd.cli.train import print_choices
+
+    task_model, summary = ring_task
+    choice = summary["choices"]["direction_estimate"]
+    rows = {r["direction_estimate"]: r["loo_cost_m"] for r in choice["table"]}
+    assert set(rows) == {"demonstrated", "chance-corrected"} and choice["by"] == "leave-one-out"
+    assert choice["value"] == min(rows, key=rows.get)
+    assert task_model.model.direction_estimate == choice["value"]  # what the file reproduces with
+    print_choices(summary["choices"])
+    assert f"ring direction: {choice['value']} (leave-one-out" in capsys.readouterr().out
+
+
 def test_one_standard_error_rule():
     rows = [{"k": 4, "loo_cost_m": 0.030, "loo_se_m": 0.004}, {"k": 6, "loo_cost_m": 0.027, "loo_se_m": 0.002},
             {"k": 8, "loo_cost_m": 0.020, "loo_se_m": 0.005}, {"k": 10, "loo_cost_m": None, "loo_se_m": None}]

@@ -352,3 +352,46 @@ def test_of_point_changes_the_ofolf_path_and_follows_the_previous_step(fitted):
     model.set_params(of_point="nearest-previous", ring_rule="directed")
     assert np.max(np.linalg.norm(follow[:, :2] - mean[:, :2], axis=1)) > 1e-3
     np.testing.assert_array_equal(follow[0], mean[0])  # the first step has no previous step
+
+
+def _scaled_bessel(n: int, x: np.ndarray) -> np.ndarray:
+    """I_n(x) e^-x from its integral (1/pi) int_0^pi e^{x (cos th - 1)} cos(n th) d th."""
+    th = np.linspace(0.0, np.pi, 2001)
+    return np.trapezoid(np.exp(np.outer(x, np.cos(th) - 1.0)) * np.cos(n * th), th, axis=1) / np.pi
+
+
+def _chance_corrected_length(R: float, M: int) -> float:
+    """The posterior mean length of the population's mean direction, written from its definition:
+    prior 1/2 at rho = 0, 1/2 uniform rho = A(kappa) on [0, 1]; M von Mises directions whose mean
+    has length R."""
+    kappa = np.concatenate([np.linspace(0.0, 10.0, 1001)[1:], np.geomspace(10.0, 3e4, 1500)[1:]])
+    i0, i1 = _scaled_bessel(0, kappa), _scaled_bessel(1, kappa)
+    i0r, i1r = _scaled_bessel(0, kappa * M * R), _scaled_bessel(1, kappa * M * R)
+    rho = i1 / i0
+    likelihood = np.exp(np.log(i0r) + kappa * M * R - M * (np.log(i0) + kappa))  # against rho = 0
+    density = np.gradient(rho, kappa)  # uniform on rho
+    evidence = np.trapezoid(likelihood * density, kappa)
+    mean = np.trapezoid(likelihood * density * rho * i1r / i0r, kappa) / evidence
+    return evidence / (1.0 + evidence) * mean
+
+
+@pytest.mark.parametrize("M", [3, 5, 6])
+def test_chance_corrected_length_matches_its_definition_in_numpy(M):
+    lengths = [0.05, 0.2, 0.45, 0.7, 0.9, 0.97]
+    got = [genlfd._genlfd.chance_corrected_length(r, M) for r in lengths]
+    np.testing.assert_allclose(got, [_chance_corrected_length(r, M) for r in lengths], rtol=5e-3, atol=1e-4)
+
+
+def test_chance_corrected_length_keeps_agreement_and_removes_chance():
+    f = genlfd._genlfd.chance_corrected_length
+    grid = np.linspace(0.0, 1.0, 201)
+    g = np.array([f(r, 5) for r in grid])
+    assert g[0] == 0.0 and g[-1] == 1.0
+    assert np.all(np.diff(g) >= 0) and np.all(g <= grid + 1e-12)
+    # Five directions leaving towards random sides average to about 1/sqrt(5) = 0.45 by chance:
+    # most of that is removed; five that nearly agree keep most of their length; more
+    # demonstrations are believed more.
+    assert f(0.45, 5) < 0.1 and f(0.97, 5) > 0.8 and f(0.45, 20) > f(0.45, 5)
+    for bad in ((-0.1, 5), (1.1, 5), (0.5, 1)):
+        with pytest.raises(genlfd.InvalidInput):
+            f(*bad)

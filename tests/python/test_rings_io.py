@@ -30,7 +30,7 @@ def test_round_trip_reproduces_identically(model, tmp_path):
     # The file is a core TP-GMM file with a versioned section: the plain model loads from it.
     plain = genlfd.TPGMM.load(path)
     np.testing.assert_allclose(plain.reproduce(frames)[0], m.reproduce(frames, rings=False)[0], atol=1e-12)
-    assert json.loads(path.read_text())["rings"]["version"] == 2
+    assert json.loads(path.read_text())["rings"]["version"] == 3
     assert back.ring_rule == "directed" and set(back.direction_models_) == set(m.direction_models_)
 
 
@@ -68,6 +68,42 @@ def test_version_1_files_reproduce_by_the_point_rule(model, tmp_path):
         np.testing.assert_array_equal(old.reproduce(frames)[0], m.reproduce(frames)[0])
     finally:
         m.set_params(ring_rule="directed")
+
+
+def test_the_direction_estimate_and_the_demonstration_count_round_trip(model, tmp_path):
+    task, m = model
+    assert m.n_demonstrations_ == 5
+    m.set_params(direction_estimate="chance-corrected")
+    try:
+        path = tmp_path / "ring.json"
+        m.save(path)
+        back = genlfd.RingTPGMM.load(path)
+        assert back.direction_estimate == "chance-corrected" and back.n_demonstrations_ == 5
+        frames = task.sample_scene(np.random.default_rng(4))[0]
+        np.testing.assert_array_equal(back.reproduce(frames)[0], m.reproduce(frames)[0])
+        corrected = m.reproduce(frames)[0]
+    finally:
+        m.set_params(direction_estimate="demonstrated")
+    # The estimate changes the directed rings' path (this model has an OLF with direction models).
+    assert np.max(np.abs(corrected - m.reproduce(frames)[0])) > 1e-4
+
+
+def test_version_2_files_take_the_direction_as_demonstrated(model, tmp_path):
+    # Files written before the chance correction record neither it nor how many demonstrations
+    # they were fitted on; they reproduce as then, and cannot be switched to the correction.
+    task, m = model
+
+    def to_v2(r):
+        r.update(version=2)
+        r.pop("direction_estimate")
+        r.pop("n_demonstrations")
+
+    old = genlfd.RingTPGMM.load(_tampered(tmp_path, m, to_v2))
+    assert old.direction_estimate == "demonstrated" and old.n_demonstrations_ == 0
+    frames = task.sample_scene(np.random.default_rng(2))[0]
+    np.testing.assert_array_equal(old.reproduce(frames)[0], m.reproduce(frames)[0])
+    with pytest.raises(genlfd.InvalidInput, match="number of training demonstrations"):
+        old.set_params(direction_estimate="chance-corrected")
 
 
 def test_files_without_of_point_reproduce_as_written_then(model, tmp_path):
@@ -114,6 +150,11 @@ def _tampered(tmp_path, m, edit):
         (lambda r: r["direction_models"][0]["means"][0].__setitem__(1, -0.2), "negative or NaN"),
         (lambda r: r["direction_models"][0].update(reference=r["direction_models"][0]["frame"]), "differ"),
         (lambda r: r["direction_models"][0]["means"][0].pop(), "entries"),
+        (lambda r: r.update(direction_estimate="guessed"), "direction_estimate"),
+        (lambda r: r.pop("direction_estimate"), "direction_estimate"),
+        (lambda r: r.update(n_demonstrations=-1), "n_demonstrations"),
+        (lambda r: r.update(n_demonstrations=2.5), "n_demonstrations"),
+        (lambda r: r.update(direction_estimate="chance-corrected", n_demonstrations=0), "number of training"),
     ],
 )
 def test_invalid_files_are_model_format_errors(model, tmp_path, edit, match):

@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 
+#include <string>
 #include <vector>
 
 #include "genlfd/demonstration.hpp"
@@ -50,6 +51,35 @@ struct DirectionStep {
 /// @throws InvalidInput if the origins are closer than kDirectionMinDistance or inputs are not finite
 void directed_gaussian(const DirectionStep& step, const Eigen::Vector2d& origin, const Eigen::Vector2d& towards,
                        double scale, Eigen::Vector2d& mean, Eigen::Matrix2d& cov);
+
+/// How a directed ring takes the direction a new demonstration will leave in from the training
+/// ones (docs/rings.md "Chance agreement").
+enum class DirectionEstimate {
+  /// The regressed mean direction e of the training demonstrations, at face value.
+  Demonstrated,
+  /// Its posterior mean allowing that the teachers have no preferred side: e shortened to
+  /// chance_corrected_length(|e|, M), the second moment E[(c, s)(c, s)^T] = S_e + e e^T kept, so
+  /// the spread widens as e shrinks. Five demonstrations leaving towards random sides agree by
+  /// chance (|e| about 1/sqrt(5)), and a path that follows that agreement runs out and back; a
+  /// direction they all share (|e| near 1) is kept.
+  ChanceCorrected,
+};
+std::string to_string(DirectionEstimate e);  ///< "demonstrated" | "chance-corrected"
+DirectionEstimate direction_estimate_from_string(const std::string& s);  ///< @throws InvalidInput
+
+/// The length of the chance-corrected mean direction (DirectionEstimate::ChanceCorrected) given
+/// the length R of the mean of M unit directions. Model: the directions are von Mises draws with
+/// mean resultant length rho = I1(kappa) / I0(kappa); prior 1/2 on "no preferred side" (rho = 0)
+/// and 1/2 on rho uniform in [0, 1]. The result is |E[rho mu | data]|, the posterior mean of the
+/// population's mean direction vector, which is what a new demonstration's direction averages
+/// to: P(rho > 0 | R) E[rho A(kappa M R) | R, rho > 0], A = I1 / I0. It is 0 at R = 0, 1 at
+/// R = 1, increasing, and at most R. Tabulated once per M (1025 points, linear in between).
+/// @throws InvalidInput if M < 2 or R is not in [0, 1]
+double chance_corrected_length(double mean_length, int n_demonstrations);
+
+/// `step` with its direction chance-corrected for M training demonstrations (see
+/// DirectionEstimate::ChanceCorrected). @throws InvalidInput if M < 2
+DirectionStep chance_corrected(const DirectionStep& step, int n_demonstrations);
 
 class DirectionModel {
 public:

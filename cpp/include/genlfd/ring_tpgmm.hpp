@@ -82,6 +82,9 @@ struct RingTPGMMOptions {
   SideRule side_rule = SideRule::NearestPrevious;
   OFPoint of_point = OFPoint::NearestPrevious;
   RingRule ring_rule = RingRule::Directed;
+  /// How RingRule::Directed takes the direction from the training demonstrations. Demonstrated
+  /// by default; `genlfd train` chooses by held-out error (docs/rings.md "Chance agreement").
+  DirectionEstimate direction_estimate = DirectionEstimate::Demonstrated;
   /// Components of each radius GMM; 0 means 2 * tpgmm.n_components. Measured on the synthetic
   /// tasks: with K components EM sometimes spreads one over most of t and the GMR radius misses
   /// 0 at the frame (end error 5 cm); 2K follows r(t) through both slit kinks.
@@ -114,9 +117,11 @@ public:
   /// pairs (an OLF without any reproduces by RingRule::Point). @throws InvalidInput if a flagged
   /// frame has no ring model, sizes disagree, a direction model names a frame that does not exist
   /// or itself, or the side rule needs votes that are missing
+  /// `n_demonstrations` is how many the model was fitted on (0: unknown, which
+  /// DirectionEstimate::ChanceCorrected cannot use).
   static RingTPGMM from_parts(RingTPGMMOptions options, TPGMM model, std::vector<bool> olf_flags,
                               std::map<int, RingModel> ring_models, std::vector<FrameDiagnostics> diagnostics = {},
-                              SideVotes votes = {}, DirectionModels directions = {});
+                              SideVotes votes = {}, DirectionModels directions = {}, int n_demonstrations = 0);
 
   bool fitted() const { return model_.fitted(); }
   const RingTPGMMOptions& options() const { return options_; }
@@ -126,10 +131,15 @@ public:
   const std::map<int, RingModel>& ring_models() const { return rings_; }
   const SideVotes& side_votes() const { return votes_; }
   const DirectionModels& direction_models() const { return directions_; }
+  /// How many demonstrations the model was fitted on (0 if unknown: a file from before version 3).
+  int n_demonstrations() const { return n_demonstrations_; }
   /// Changes the side rule of a fitted model (the votes are kept from fit()).
   void set_side_rule(SideRule rule);
   void set_of_point(OFPoint rule) { options_.of_point = rule; }
   void set_ring_rule(RingRule rule) { options_.ring_rule = rule; }
+  /// @throws InvalidInput for ChanceCorrected on a fitted model that does not know its number of
+  ///         demonstrations
+  void set_direction_estimate(DirectionEstimate estimate);
 
   /// TP-GMR with rings (rings = false: the plain product, as TPGMM::reproduce).
   /// @param frames one per model frame, same order; @param t (T) query times, seconds
@@ -147,6 +157,7 @@ private:
   std::map<int, RingModel> rings_;
   SideVotes votes_;
   DirectionModels directions_;
+  int n_demonstrations_ = 0;
   std::vector<GMRConditioner> conditioners_;
   // GMR outputs on the training time grid, computed once: they depend on t only, not on the
   // frames, so reproducing a new scene on the default grid skips every regression.
@@ -159,7 +170,9 @@ private:
 /// The versioned JSON model: the core TP-GMM file (model_io.hpp) with a "rings" section.
 constexpr const char* kRingSectionName = "genlfd-rings";
 /// Version 2 added "ring_rule" and "direction_models"; version 1 files load with RingRule::Point.
-constexpr int kRingSectionVersion = 2;
+/// Version 3 added "direction_estimate" and "n_demonstrations"; older files load with
+/// DirectionEstimate::Demonstrated and 0.
+constexpr int kRingSectionVersion = 3;
 std::string ring_model_to_json(const RingTPGMM& model);
 /// @throws ModelFormatError naming what is missing or invalid (a frame flagged OLF without a ring
 ///         model, negative or NaN radii, a newer version)

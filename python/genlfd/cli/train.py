@@ -130,12 +130,13 @@ def print_summary(s: dict) -> None:
     print(f"wrote {s['model_file']}")
 
 
-NAMES = {"min_group_size": "smallest group", "n_components": "components K", "model": "model", "timing": "timing"}
+NAMES = {"min_group_size": "smallest group", "n_components": "components K", "model": "model",
+         "direction_estimate": "ring direction", "timing": "timing"}
 
 
 def print_choices(choices: dict) -> None:
     """What was chosen for each setting the user did not give, and why (the held-out errors)."""
-    for key in ("min_group_size", "n_components", "model", "timing"):
+    for key in ("min_group_size", "n_components", "model", "direction_estimate", "timing"):
         c = choices.get(key)
         if c is None:
             continue
@@ -146,8 +147,9 @@ def print_choices(choices: dict) -> None:
             print(format_table([label, "held-out error mm", "+- 1 s.e. mm"], [
                 [str(r["min_group_size"]) if key == "min_group_size" else
                  f"{r['timing']} (choices judged {r['judged']})" if key == "timing" else
-                 f"{r['model']}{' (anchored ' + ', '.join(r['anchored']) + ')' if r.get('anchored') else ''}, "
-                 f"{r['n_components']}",
+                 f"{r['model']}{' (anchored ' + ', '.join(r['anchored']) + ')' if r.get('anchored') else ''}"
+                 f"{', direction ' + r['direction_estimate'] if r.get('direction_estimate', 'demonstrated') != 'demonstrated' else ''}"
+                 f", {r['n_components']}",
                  "-" if r["loo_cost_m"] is None else f"{r['loo_cost_m'] * 1000:.1f}",
                  "-" if r["loo_se_m"] is None else f"{r['loo_se_m'] * 1000:.1f}"] for r in rows]))
 

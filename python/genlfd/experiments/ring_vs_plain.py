@@ -2,7 +2,8 @@
 
 For each synthetic task (OF-OF, OF-OLF, OLF-OLF; generator defaults, M = 5, K = 4) and each
 training seed, a RingTPGMM is fitted (frames classified with a smoothed fit, paths reproduced with
-a converged unsmoothed one) and reproduced in new scenes drawn from the training distribution,
+a converged unsmoothed one; its direction estimate chosen by held-out error, as ``genlfd train``
+chooses it) and reproduced in new scenes drawn from the training distribution,
 once with rings and once without (the plain product of the same TP-GMM); each path is the most
 probable one under GMR's per-step Gaussians and the demonstrations' smoothness, as TaskModel
 reproduces (rows "per-step means": GMR's means alone, as before it). Further rows measure
@@ -84,6 +85,30 @@ def _oracle_paths(task, poses, rng) -> tuple:
     return draws.mean(axis=0), np.stack([_geometric_median(draws[:, i]) for i in range(draws.shape[1])])
 
 
+def _direction_estimate(demos, layout) -> tuple:
+    """The direction estimate of a ring TP-GMM (K = 4) on ``demos`` as ``genlfd train`` chooses
+    it (:func:`genlfd.model_choice.choose_model`): each demonstration left out in turn, reproduced
+    from its own frames under each estimate, the least mean x-y error. Returns (estimate, errors
+    in metres per estimate)."""
+    import genlfd
+    from genlfd.held_out import each_fold, least_error
+    from genlfd.model_choice import DIRECTION_ESTIMATES
+
+    def held_out(held):
+        fitted = genlfd.RingTPGMM(4).fit([d for i, d in enumerate(demos) if i != held], layout)
+        path = np.asarray(demos[held].path, float)
+        errors = {}
+        for estimate in DIRECTION_ESTIMATES:
+            fitted.set_params(direction_estimate=estimate)
+            xy = np.asarray(fitted.reproduce(demos[held].frames, t=path[:, 0])[0])[:, :2]
+            errors[estimate] = float(np.linalg.norm(xy - path[:, 1:3], axis=1).mean())
+        return errors
+
+    folds = each_fold(held_out, len(demos))
+    rows = [{"estimate": e, "loo_cost_m": float(np.mean([f[e] for f in folds]))} for e in DIRECTION_ESTIMATES]
+    return least_error(rows)["estimate"], {r["estimate"]: r["loo_cost_m"] for r in rows}
+
+
 def run(args) -> dict:
     import genlfd
     from genlfd.datasets import make_two_frame_task
@@ -94,19 +119,21 @@ def run(args) -> dict:
     from genlfd.smoothness import estimate_smoothness as smoothness_of, smooth_path
 
     oracle = bool(getattr(args, "oracle", False))
-    methods = ("ring", "plain", "ring, per-step means", "plain, per-step means", "ring, true flags", "ring, turns flags", "point rule", "point rule, true flags",
+    methods = ("ring", "plain", "ring, demonstrated direction", "ring, chance-corrected direction", "ring, per-step means", "plain, per-step means", "ring, true flags", "ring, turns flags", "point rule", "point rule, true flags",
                "point rule, section 7 as written", "point rule, nearest-plain", "point rule, OF point nearest mean",
                "point rule, lower-index", "point rule, majority-vote", "ring, K radius comps", "ring, smoothed fit",
                "ground truth") + (("expected path (oracle)", "geometric median (oracle)") if oracle else ())
-    results, flag_rate, turns_rate, smoothnesses = {}, {}, {}, []
+    results, flag_rate, turns_rate, smoothnesses, corrected_rate = {}, {}, {}, [], {}
     for variant, truth in TRUTH.items():
         paths = {m: [] for m in methods}
-        truths, flagged, flagged_turns, eps = [], [], [], None
+        truths, flagged, flagged_turns, eps, corrected = [], [], [], None, []
         for seed in range(n_seeds):
             task = make_two_frame_task(variant, 5, random_state=seed)
             eps = 0.05 * task.distance
             demos = task.demonstrations
             model = genlfd.RingTPGMM(4).fit(demos, task.layout)
+            estimate = _direction_estimate(demos, task.layout)[0]
+            corrected.append(estimate != "demonstrated")
             smoothed = genlfd.RingTPGMM(4, smoothing=True).fit(demos, task.layout)
             k_rings = genlfd.RingTPGMM(4, ring_components=4).fit(demos, task.layout)
             # Fitted with the flags given, so every OLF among them has its direction models.
@@ -135,7 +162,11 @@ def run(args) -> dict:
                     paths["expected path (oracle)"].append(mean)
                     paths["geometric median (oracle)"].append(median)
                 truths.append(clean)
-                paths["ring"].append(path(model.reproduce(frames)))
+                for e in ("demonstrated", "chance-corrected"):
+                    model.set_params(direction_estimate=e)
+                    paths[f"ring, {e} direction"].append(path(model.reproduce(frames)))
+                model.set_params(direction_estimate="demonstrated")  # the other rows' model
+                paths["ring"].append(paths[f"ring, {estimate} direction"][-1])
                 paths["plain"].append(path(model.reproduce(frames, rings=False)))
                 paths["ring, per-step means"].append(model.reproduce(frames)[0])
                 paths["plain, per-step means"].append(model.reproduce(frames, rings=False)[0])
@@ -161,12 +192,14 @@ def run(args) -> dict:
         results[variant]["identical"] = bool(all(np.array_equal(a, b) for a, b in zip(paths["ring"], paths["plain"])))
         flag_rate[variant] = np.mean(flagged, axis=0).tolist()
         turns_rate[variant] = np.mean(flagged_turns, axis=0).tolist()
+        corrected_rate[variant] = float(np.mean(corrected))
     elapsed = time.perf_counter() - start
 
     n = n_seeds * n_scenes
     print(f"Ring vs plain TP-GMM/R, {n} reproductions per task ({n_seeds} training sets x {n_scenes} new scenes), "
           f"eps = 5% of the frame distance; efficiency = straight/length (1 best; the thesis printed the inverse); "
-          f"turns: steps turning more than {TURN} rad")
+          f"turns: steps turning more than {TURN} rad; row 'ring': the direction estimate chosen by held-out error "
+          f"(genlfd train's choice), the other ring rows: demonstrated unless named")
     rows = []
     for variant in TRUTH:
         for m in methods:
@@ -183,7 +216,8 @@ def run(args) -> dict:
                         "d_total mm", "d_start mm", "d_end mm"], rows))
     for variant in TRUTH:
         print(f"{variant}: fraction of training sets flagging each frame OLF: {flag_rate[variant]} "
-              f"(truth {[float(x) for x in TRUTH[variant]]}; turns criterion {turns_rate[variant]})")
+              f"(truth {[float(x) for x in TRUTH[variant]]}; turns criterion {turns_rate[variant]}); "
+              f"direction chance-corrected in {corrected_rate[variant]:.2f} of them")
 
     goals = []
     for variant in ("OF-OLF", "OLF-OLF"):
@@ -213,7 +247,7 @@ def run(args) -> dict:
                  "plain": {k: results[variant]["plain"][k] for k in keep},
                  "alternatives": {m: {k: results[variant][m][k] for k in keep} for m in methods[2:]},
                  "identical": results[variant]["identical"], "olf_flag_rate": flag_rate[variant],
-                 "olf_flag_rate_turns": turns_rate[variant]}
+                 "olf_flag_rate_turns": turns_rate[variant], "chance_corrected_rate": corrected_rate[variant]}
         out["tasks"][variant] = entry
     out["smoothness"] = {"noise_sd_m": float(sd), "acceleration_rate_m2_s3": float(rate)}
     out["goals"] = {name: ok for name, ok, _ in goals}
