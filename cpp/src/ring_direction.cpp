@@ -24,14 +24,14 @@ DirectionEstimate direction_estimate_from_string(const std::string& s) {
 
 namespace {
 
-constexpr int kCorrectionGrid = 1024;  // table intervals over R in [0, 1]
+constexpr int kCorrectionGrid = 256;  // table intervals over R in [0, 1]
 
 // chance_corrected_length on R = i / kCorrectionGrid. The posterior integrals run over rho with
 // kappa on a geometric grid up to 1e6: the likelihood of M directions of mean length R peaks near
-// kappa = (M - 1) / (2 M (1 - R)), about 2000 at the last grid point below R = 1.
+// kappa = (M - 1) / (2 M (1 - R)), below 128 at the last grid point below R = 1 for any M.
 std::vector<double> correction_table(int M) {
   std::vector<double> kappa{0.0};
-  for (int i = 0; i < 800; ++i) kappa.push_back(1e-3 * std::pow(1e9, i / 799.0));
+  for (int i = 0; i < 400; ++i) kappa.push_back(1e-3 * std::pow(1e9, i / 399.0));
   const std::size_t n = kappa.size();
   std::vector<double> rho(n), log_i0(n);  // A(kappa) and log(I0(kappa)) - kappa
   for (std::size_t i = 0; i < n; ++i) {

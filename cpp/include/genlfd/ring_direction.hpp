@@ -73,7 +73,7 @@ DirectionEstimate direction_estimate_from_string(const std::string& s);  ///< @t
 /// and 1/2 on rho uniform in [0, 1]. The result is |E[rho mu | data]|, the posterior mean of the
 /// population's mean direction vector, which is what a new demonstration's direction averages
 /// to: P(rho > 0 | R) E[rho A(kappa M R) | R, rho > 0], A = I1 / I0. It is 0 at R = 0, 1 at
-/// R = 1, increasing, and at most R. Tabulated once per M (1025 points, linear in between).
+/// R = 1, increasing, and at most R. Tabulated once per M (257 points, linear in between).
 /// @throws InvalidInput if M < 2 or R is not in [0, 1]
 double chance_corrected_length(double mean_length, int n_demonstrations);
 
