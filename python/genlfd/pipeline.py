@@ -411,8 +411,8 @@ def _choose_model(paths: np.ndarray, poses: np.ndarray, specs, model: Optional[s
                         [r for r in table if r["n_components"] == k]}
     if kind == "ring":
         out["direction_estimate"] = {"value": estimate, "by": "leave-one-out", "why": (
-            "the least held-out error of the ring model with the direction a path leaves an orientation-less frame in "
-            "taken as the demonstrations show it, and chance-corrected (a few teachers agree on a side by chance)"),
+            "the lower held-out error of the ring model taking the direction in which a path leaves an orientation-less "
+            "frame as the demonstrations show it, or chance-corrected (a few teachers can agree on a side by chance)"),
             "table": [r for r in table if r["model"] == "ring" and r["anchored"] == list(anchored)]}
     return kind, int(k), ring_specs(specs, anchored) if kind == "ring" else specs, out
 
