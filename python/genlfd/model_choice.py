@@ -8,9 +8,9 @@ average the x-y distance over the held-out demonstrations. Five demonstrations c
 almost any model; a held-out one tells a model that generalises from one that memorises. Among
 the candidates, the *simplest* whose held-out error lies within one standard error of the best
 wins (the one-standard-error rule): a plain TP-GMM before a ring model, larger groups before
-smaller. K, where a ring model's rings sit and how it takes the direction a new path leaves an
-orientation-less frame in take the least held-out error (:func:`genlfd.held_out.least_error`). A more complex choice must earn its place by more than
-the noise of five folds.
+smaller. K, where a ring model's rings sit and how it takes the direction in which a path leaves
+an orientation-less frame take the least held-out error (:func:`genlfd.held_out.least_error`). A
+more complex choice must earn its place by more than the noise of five folds.
 
 The fits are the core's (``genlfd.TPGMM`` through :func:`genlfd.fitting.fit_pipeline_tpgmm`,
 ``genlfd.RingTPGMM``); this module only decides which to keep.
@@ -25,11 +25,11 @@ import numpy as np
 
 from genlfd.errors import GenlfdError, InvalidInput
 from genlfd.held_out import AS_REGRESSED, Scoring, each_fold, least_error, one_standard_error
+from genlfd.rings import DIRECTION_ESTIMATES  # the core's, its default first
 
 KINDS = ("tpgmm", "ring")  # simplest first
 COMPONENT_GRID = (4, 6, 8, 10, 12)  # K tried; 8-12 measured alike on the ends (genlfd.fitting)
 GROUP_SIZES = (2, 1)  # smallest group of a lead, simplest (fewest, sturdiest leads) first
-DIRECTION_ESTIMATES = ("demonstrated", "chance-corrected")  # genlfd.RingTPGMM's, the default first
 
 
 def ring_specs(specs: Sequence, anchored: Sequence[str] = ()) -> list:
@@ -292,5 +292,5 @@ def choose_group_size(rows: Sequence[dict]) -> dict:
     return one_standard_error(rows, lambda r: -r["min_group_size"])
 
 
-__all__ = ["COMPONENT_GRID", "DIRECTION_ESTIMATES", "GROUP_SIZES", "KINDS", "choose_group_size", "choose_model", "choose_timing",
+__all__ = ["COMPONENT_GRID", "GROUP_SIZES", "KINDS", "choose_group_size", "choose_model", "choose_timing",
            "ring_held_out_reproductions", "ring_leave_one_out_costs", "ring_specs", "still_steps", "timing_row"]

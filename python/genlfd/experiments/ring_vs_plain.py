@@ -92,7 +92,7 @@ def _direction_estimate(demos, layout) -> tuple:
     in metres per estimate)."""
     import genlfd
     from genlfd.held_out import each_fold, least_error
-    from genlfd.model_choice import DIRECTION_ESTIMATES
+    from genlfd.rings import DIRECTION_ESTIMATES
 
     def held_out(held):
         fitted = genlfd.RingTPGMM(4).fit([d for i, d in enumerate(demos) if i != held], layout)
