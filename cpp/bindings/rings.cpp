@@ -111,7 +111,7 @@ DirectionModel direction_from_arrays(py::handle priors, py::handle means, py::ha
 RingTPGMMOptions ring_options(const TPGMM& tmpl, bool classify_smoothing, double eigen_ratio, double angle,
                               double coverage, const std::string& side_rule, int ring_components,
                               const std::string& of_point, const std::string& ring_rule,
-                              const std::string& direction_estimate) {
+                              const std::string& direction_estimate, const std::string& ring_frames) {
   RingTPGMMOptions o;
   o.ring_components = ring_components;
   o.tpgmm = tmpl.options();
@@ -123,8 +123,30 @@ RingTPGMMOptions ring_options(const TPGMM& tmpl, bool classify_smoothing, double
   o.of_point = of_point_from_string(of_point);
   o.ring_rule = ring_rule_from_string(ring_rule);
   o.direction_estimate = direction_estimate_from_string(direction_estimate);
+  o.ring_frames = ring_frames_from_string(ring_frames);
   o.validate();
   return o;
+}
+
+py::list turns_list(const std::vector<TurnEvidence>& evidence) {
+  py::list out;
+  for (const TurnEvidence& f : evidence) {
+    py::list per_demo;
+    for (size_t m = 0; m < f.demo_gain.size(); ++m) {
+      py::dict d;
+      d["gain"] = f.demo_gain[m];
+      d["region"] = py::make_tuple(f.region_start[m], f.region_end[m]);
+      per_demo.append(d);
+    }
+    py::dict fd;
+    fd["olf"] = f.olf;
+    fd["gain"] = f.gain;
+    fd["noise"] = f.noise;
+    fd["alternatives"] = f.alternatives;
+    fd["demos"] = per_demo;
+    out.append(fd);
+  }
+  return out;
 }
 
 Circle circle_of(py::handle centre, double radius, const char* name) {
@@ -157,6 +179,7 @@ void bind_rings(py::module_& m) {
   ring_defaults["of_point"] = to_string(kRing.of_point);
   ring_defaults["ring_rule"] = to_string(kRing.ring_rule);
   ring_defaults["direction_estimate"] = to_string(kRing.direction_estimate);
+  ring_defaults["ring_frames"] = to_string(kRing.ring_frames);
   m.attr("RING_DEFAULTS") = ring_defaults;
   m.attr("SIDE_RULES") = py::make_tuple(to_string(SideRule::NearestPlain), to_string(SideRule::NearestPrevious),
                                         to_string(SideRule::LowerIndex), to_string(SideRule::MajorityVote));
@@ -164,6 +187,7 @@ void bind_rings(py::module_& m) {
   m.attr("RING_RULES") = py::make_tuple(to_string(RingRule::Directed), to_string(RingRule::Point));
   m.attr("DIRECTION_ESTIMATES") =
       py::make_tuple(to_string(DirectionEstimate::Demonstrated), to_string(DirectionEstimate::ChanceCorrected));
+  m.attr("RING_FRAMES") = py::make_tuple(to_string(RingFrames::ThesisOrTurns), to_string(RingFrames::Thesis));
   m.def("chance_corrected_length", &chance_corrected_length, py::arg("mean_length"), py::arg("n_demonstrations"),
         "ring_direction.hpp chance_corrected_length: the chance-corrected length of a mean of M unit directions.");
   py::module_ g = m.def_submodule("ring_geometry", "Ring-to-point geometry (GENLFD.md section 7)");
@@ -233,40 +257,25 @@ void bind_rings(py::module_& m) {
   }, py::arg("model"), py::arg("demonstrations"), py::arg("responsibilities"), py::arg("windows") = 0,
      "Held-out likelihood OLF criterion (olf.hpp identify_olf_likelihood): one dict per frame.");
   m.def("identify_olf_turns", [](const DataLayout& layout, py::handle demos) {
-    py::list out;
-    for (const TurnEvidence& f : identify_olf_turns(layout, demos_of(demos, "demonstrations"))) {
-      py::list per_demo;
-      for (size_t m = 0; m < f.demo_gain.size(); ++m) {
-        py::dict d;
-        d["gain"] = f.demo_gain[m];
-        d["region"] = py::make_tuple(f.region_start[m], f.region_end[m]);
-        per_demo.append(d);
-      }
-      py::dict fd;
-      fd["olf"] = f.olf;
-      fd["gain"] = f.gain;
-      fd["noise"] = f.noise;
-      fd["alternatives"] = f.alternatives;
-      fd["demos"] = per_demo;
-      out.append(fd);
-    }
-    return out;
+    return turns_list(identify_olf_turns(layout, demos_of(demos, "demonstrations")));
   }, py::arg("layout"), py::arg("demonstrations"),
      "Turns OLF criterion (olf.hpp identify_olf_turns): one dict per frame.");
 
   py::class_<RingTPGMM>(m, "RingTPGMMCore", "C++ ring TP-GMM; use genlfd.RingTPGMM.")
       .def(py::init([](const TPGMM& tmpl, bool classify_smoothing, double eigen_ratio, double angle, double coverage,
                        const std::string& side_rule, int ring_components, const std::string& of_point,
-                       const std::string& ring_rule, const std::string& direction_estimate) {
+                       const std::string& ring_rule, const std::string& direction_estimate,
+                       const std::string& ring_frames) {
              return RingTPGMM(ring_options(tmpl, classify_smoothing, eigen_ratio, angle, coverage, side_rule,
-                                           ring_components, of_point, ring_rule, direction_estimate));
+                                           ring_components, of_point, ring_rule, direction_estimate, ring_frames));
            }),
            py::arg("template"), py::arg("classify_smoothing") = kRing.classify_smoothing,
            py::arg("eigen_ratio") = kRing.olf.eigen_ratio, py::arg("angle") = kRing.olf.angle,
            py::arg("coverage") = kRing.olf.coverage, py::arg("side_rule") = to_string(kRing.side_rule),
            py::arg("ring_components") = kRing.ring_components, py::arg("of_point") = to_string(kRing.of_point),
            py::arg("ring_rule") = to_string(kRing.ring_rule),
-           py::arg("direction_estimate") = to_string(kRing.direction_estimate))
+           py::arg("direction_estimate") = to_string(kRing.direction_estimate),
+           py::arg("ring_frames") = to_string(kRing.ring_frames))
       .def("fit", [](RingTPGMM& s, const std::vector<Demonstration>& demos, const DataLayout& layout,
                      const std::map<int, bool>& overrides) {
              py::gil_scoped_release release;  // as TPGMM.fit: the folds of genlfd.held_out.each_fold
@@ -278,7 +287,8 @@ void bind_rings(py::module_& m) {
                                    const std::vector<bool>& flags, const std::map<int, py::tuple>& rings,
                                    const std::string& of_point, const std::string& ring_rule,
                                    const std::map<std::pair<int, int>, py::tuple>& directions,
-                                   const std::string& direction_estimate, int n_demonstrations) {
+                                   const std::string& direction_estimate, int n_demonstrations,
+                                   const std::string& ring_frames) {
         std::map<int, RingModel> rm;
         for (const auto& [p, t] : rings) {
           if (t.size() != 3) throw InvalidInput("ring_models: expected (priors, means, covariances) per frame");
@@ -291,18 +301,22 @@ void bind_rings(py::module_& m) {
           dm.emplace(pq, direction_from_arrays(t[0], t[1], t[2]));
         }
         return RingTPGMM::from_parts(ring_options(model, classify_smoothing, eigen_ratio, angle, coverage, side_rule,
-                                                  ring_components, of_point, ring_rule, direction_estimate),
+                                                  ring_components, of_point, ring_rule, direction_estimate,
+                                                  ring_frames),
                                      model, flags, std::move(rm), {}, {}, std::move(dm), n_demonstrations);
       }, py::arg("model"), py::arg("classify_smoothing"), py::arg("eigen_ratio"), py::arg("angle"),
          py::arg("coverage"), py::arg("side_rule"), py::arg("ring_components"), py::arg("olf_flags"),
          py::arg("ring_models"), py::arg("of_point") = to_string(kRing.of_point),
          py::arg("ring_rule") = to_string(kRing.ring_rule),
          py::arg("direction_models") = std::map<std::pair<int, int>, py::tuple>{},
-         py::arg("direction_estimate") = to_string(kRing.direction_estimate), py::arg("n_demonstrations") = 0)
+         py::arg("direction_estimate") = to_string(kRing.direction_estimate), py::arg("n_demonstrations") = 0,
+         py::arg("ring_frames") = to_string(kRing.ring_frames))
       .def_property_readonly("fitted", &RingTPGMM::fitted)
       .def_property_readonly("model", [](const RingTPGMM& s) { return s.model(); })
       .def_property_readonly("olf_flags", [](const RingTPGMM& s) { return std::vector<bool>(s.olf_flags()); })
       .def_property_readonly("diagnostics", [](const RingTPGMM& s) { return diagnostics_list(s.diagnostics()); })
+      .def_property_readonly("turns_evidence", [](const RingTPGMM& s) { return turns_list(s.turns_evidence()); })
+      .def_property_readonly("ring_frames", [](const RingTPGMM& s) { return to_string(s.options().ring_frames); })
       .def_property_readonly("ring_models", [](const RingTPGMM& s) {
         py::dict d;
         for (const auto& [p, r] : s.ring_models()) d[py::int_(p)] = gmm_arrays(r.gmm());

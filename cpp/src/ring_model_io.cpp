@@ -128,6 +128,7 @@ std::string ring_model_to_json(const RingTPGMM& model) {
   rs["version"] = kRingSectionVersion;
   rs["olf_options"] = {{"eigen_ratio", o.olf.eigen_ratio}, {"angle", o.olf.angle}, {"coverage", o.olf.coverage}};
   rs["classify_smoothing"] = o.classify_smoothing;
+  rs["ring_frames"] = to_string(o.ring_frames);
   rs["side_rule"] = to_string(o.side_rule);
   rs["of_point"] = to_string(o.of_point);
   rs["ring_rule"] = to_string(o.ring_rule);
@@ -222,6 +223,13 @@ RingTPGMM ring_model_from_json(const std::string& text, const std::string& sourc
       const json& de = r.key(rs, "section", "direction_estimate");
       if (!de.is_string()) r.fail("direction_estimate", "expected a string");
       o.direction_estimate = direction_estimate_from_string(de.get<std::string>());
+    }
+    // Before version 4 the thesis criteria alone chose which frames get rings.
+    o.ring_frames = RingFrames::Thesis;
+    if (ver.get<long long>() >= 4) {
+      const json& rf = r.key(rs, "section", "ring_frames");
+      if (!rf.is_string()) r.fail("ring_frames", "expected a string");
+      o.ring_frames = ring_frames_from_string(rf.get<std::string>());
     }
     o.validate();
   } catch (const InvalidInput& e) {

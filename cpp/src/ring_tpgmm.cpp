@@ -45,6 +45,14 @@ RingRule ring_rule_from_string(const std::string& s) {
   throw InvalidInput("ring_rule must be 'directed' or 'point', got '" + s + "'");
 }
 
+std::string to_string(RingFrames r) { return r == RingFrames::Thesis ? "thesis" : "thesis-or-turns"; }
+
+RingFrames ring_frames_from_string(const std::string& s) {
+  if (s == "thesis") return RingFrames::Thesis;
+  if (s == "thesis-or-turns") return RingFrames::ThesisOrTurns;
+  throw InvalidInput("ring_frames must be 'thesis-or-turns' or 'thesis', got '" + s + "'");
+}
+
 void RingTPGMMOptions::validate() const {
   tpgmm.validate();
   olf.validate();
@@ -93,6 +101,14 @@ bool origins_apart(const std::vector<Demonstration>& demos, int p, int q) {
   return true;
 }
 
+// The turns test's evidence, when it can be run on these demonstrations (RingFrames::ThesisOrTurns).
+std::vector<TurnEvidence> turns_test(const std::vector<Demonstration>& demos, const DataLayout& layout) {
+  if (demos.size() < 3 || layout.n_spatial() != 2) return {};
+  for (const Demonstration& d : demos)
+    if (d.n_steps() != demos[0].n_steps()) return {};
+  return identify_olf_turns(layout, demos);
+}
+
 }  // namespace
 
 RingTPGMM& RingTPGMM::fit(const std::vector<Demonstration>& demos, const DataLayout& layout,
@@ -117,6 +133,10 @@ RingTPGMM& RingTPGMM::fit(const std::vector<Demonstration>& demos, const DataLay
   std::vector<FrameDiagnostics> diag =
       identify_olf(classifier, classifier.responsibilities(demos), lengths, options_.olf);
   std::vector<bool> flags = genlfd::olf_flags(diag, overrides);
+  std::vector<TurnEvidence> turns;
+  if (options_.ring_frames == RingFrames::ThesisOrTurns) turns = turns_test(demos, layout);
+  for (int p = 0; p < static_cast<int>(turns.size()); ++p)
+    if (!overrides.count(p) && turns[p].gain < 0.0) flags[p] = true;
 
   // A radius model for every planar frame, so a flag can be overridden without refitting.
   std::map<int, RingModel> rings;
@@ -137,6 +157,7 @@ RingTPGMM& RingTPGMM::fit(const std::vector<Demonstration>& demos, const DataLay
   model_ = std::move(model);
   olf_ = std::move(flags);
   diagnostics_ = std::move(diag);
+  turns_ = std::move(turns);
   rings_ = std::move(rings);
   directions_ = std::move(directions);
   n_demonstrations_ = static_cast<int>(demos.size());

@@ -269,8 +269,12 @@ def train(folder, *, frames: Optional[str] = None, model: Optional[str] = None, 
     model_paths = [_with_yaw(p, y, yaw_order) for p, y in zip(paths, yaw)] if yaw_order else paths
     demos = demonstrations(model_paths, poses, specs, yaw_order)
     fitted = fit(model, demos, n_components, seed, yaw_order, direction_estimate)
-    if model == "ring":  # which frames the ring model itself found orientation-less (GENLFD.md 5)
+    if model == "ring":  # which frames the ring model itself found orientation-less (GENLFD.md 5), and by which test
         summary["olf_flags"] = {s.name: bool(f) for s, f in zip(specs, fitted.olf_flags_)}
+        turns = fitted.olf_turns_ or [None] * len(specs)
+        summary["olf_tests"] = {s.name: {"thesis_criteria": bool(d["olf"]),
+                                         "turns_gain_nats": None if t is None else float(t["gain"])}
+                                for s, d, t in zip(specs, fitted.olf_diagnostics_, turns)}
     held = chosen_pass["held"]
     if held is not None and choices["timing"]["value"] != "as-regressed":  # as TaskModel::reproduce times them
         held = [np.column_stack([h[:, 0], _genlfd.timing.retime_constant_speed(np.ascontiguousarray(h[:, 1:]), h[:, 0])])

@@ -20,19 +20,20 @@ from genlfd.errors import InvalidInput, NotFittedError
 from genlfd.tpgmm import TPGMM, _as_demonstrations
 
 __all__ = ["RingTPGMM", "RingModel", "DirectionModel", "SIDE_RULES", "OF_POINTS", "RING_RULES", "DIRECTION_ESTIMATES",
-           "identify_olf"]
+           "RING_FRAMES", "identify_olf"]
 
 SIDE_RULES = _genlfd.SIDE_RULES  # the core's choices (ring_tpgmm.hpp)
 OF_POINTS = _genlfd.OF_POINTS
 RING_RULES = _genlfd.RING_RULES
 DIRECTION_ESTIMATES = _genlfd.DIRECTION_ESTIMATES
+RING_FRAMES = _genlfd.RING_FRAMES
 _D, _R = _genlfd.TPGMM_DEFAULTS, _genlfd.RING_DEFAULTS  # the core's option defaults
 _LIVE = ("side_rule", "of_point", "ring_rule", "direction_estimate")  # reproduction-time choices: applied to a fitted model at once
 
 _TPGMM_PARAMS = ("n_components", "reg", "tol", "min_iter", "max_iter", "init", "smoothing",
                  "smoothing_window", "smoothing_weight", "random_state")
-_RING_PARAMS = ("classify_smoothing", "eigen_ratio", "angle", "coverage", "side_rule", "ring_components", "of_point",
-                "ring_rule", "direction_estimate")
+_RING_PARAMS = ("classify_smoothing", "eigen_ratio", "angle", "coverage", "ring_frames", "side_rule", "ring_components",
+                "of_point", "ring_rule", "direction_estimate")
 
 
 class RingModel(NamedTuple):
@@ -88,6 +89,13 @@ class RingTPGMM(Params):
     coverage : float, default 0.5
         OLF criterion 1: every demonstration holds at least ``coverage`` times its fair share
         (total responsibility / M) of the component.
+    ring_frames : {"thesis-or-turns", "thesis"}, default "thesis-or-turns"
+        Which frames get rings: where the thesis criteria call the frame an OLF, or also where
+        the turns test (``identify_olf(..., criterion="turns")``) has held-out evidence against its
+        axes (gain < 0). The two tests miss different OLFs, and an OLF kept oriented can end off
+        its frame where a ring on an OF still arrives (docs/rings.md "Which frames get rings").
+        The turns test needs 3 demonstrations of equal length; with fewer, the thesis criteria
+        decide alone.
     side_rule : {"nearest-plain", "nearest-previous", "lower-index", "majority-vote"}, default "nearest-previous"
         Which of two ring-ring intersections to take: the one nearer the plain TP-GMR estimate at
         that t (GENLFD.md 7); the one nearer the path's previous step (plain estimate at the first
@@ -128,7 +136,12 @@ class RingTPGMM(Params):
         True for an orientation-less frame (after any override).
     olf_diagnostics_ : list of dict, length P
         ``{"olf": verdict before overrides, "components": [{"eigen_ratio", "angle" (rad, NaN for a
-        zero C_t), "covers_all", "narrow", "aligned", "oriented"}, ...]}`` per frame.
+        zero C_t), "covers_all", "narrow", "aligned", "oriented"}, ...]}`` per frame: the thesis
+        criteria's.
+    olf_turns_ : list of dict
+        The turns test's evidence per frame, as :func:`identify_olf` with ``criterion="turns"``
+        returns it; empty when it was not run (``ring_frames="thesis"``, too few or unequal
+        demonstrations, a loaded or hand-made model).
     ring_models_ : dict of int -> RingModel
         Radius model of every planar frame (OLF or not, so flags can be overridden).
     n_demonstrations_ : int
@@ -147,7 +160,8 @@ class RingTPGMM(Params):
                  smoothing: bool = _D["smoothing"], smoothing_window: int = _D["smoothing_window"],
                  smoothing_weight: float = _D["smoothing_weight"], random_state: Optional[int] = _D["random_state"],
                  classify_smoothing: bool = _R["classify_smoothing"], eigen_ratio: float = _R["eigen_ratio"],
-                 angle: float = _R["angle"], coverage: float = _R["coverage"], side_rule: str = _R["side_rule"],
+                 angle: float = _R["angle"], coverage: float = _R["coverage"], ring_frames: str = _R["ring_frames"],
+                 side_rule: str = _R["side_rule"],
                  ring_components: Optional[int] = None, of_point: str = _R["of_point"],
                  ring_rule: str = _R["ring_rule"], direction_estimate: str = _R["direction_estimate"]):
         self.n_components = n_components
@@ -164,6 +178,7 @@ class RingTPGMM(Params):
         self.eigen_ratio = eigen_ratio
         self.angle = angle
         self.coverage = coverage
+        self.ring_frames = ring_frames
         self.side_rule = side_rule
         self.ring_components = ring_components
         self.of_point = of_point
@@ -188,12 +203,12 @@ class RingTPGMM(Params):
     @staticmethod
     def _check_choice(name: str, value) -> None:
         allowed = {"side_rule": SIDE_RULES, "of_point": OF_POINTS, "ring_rule": RING_RULES,
-                   "direction_estimate": DIRECTION_ESTIMATES}[name]
+                   "direction_estimate": DIRECTION_ESTIMATES, "ring_frames": RING_FRAMES}[name]
         if value not in allowed:
             raise InvalidInput(f"{name}: expected one of {allowed}, got {value!r}")
 
     def _ring_options(self) -> dict:
-        for name in _LIVE:
+        for name in _LIVE + ("ring_frames",):
             self._check_choice(name, getattr(self, name))
         opts = {}
         for k in ("eigen_ratio", "angle", "coverage"):
@@ -206,6 +221,7 @@ class RingTPGMM(Params):
         opts["of_point"] = self.of_point
         opts["ring_rule"] = self.ring_rule
         opts["direction_estimate"] = self.direction_estimate
+        opts["ring_frames"] = self.ring_frames
         rc = self.ring_components
         if rc is not None and (isinstance(rc, bool) or not isinstance(rc, (int, np.integer)) or rc < 1):
             raise InvalidInput(f"ring_components: expected None or an integer >= 1, got {rc!r}")
@@ -253,6 +269,7 @@ class RingTPGMM(Params):
         self.olf_flags_ = np.array(core.olf_flags, dtype=bool)
         self.n_demonstrations_ = int(core.n_demonstrations)
         self.olf_diagnostics_ = core.diagnostics
+        self.olf_turns_ = core.turns_evidence
         self.ring_models_ = {int(p): RingModel(*arrs) for p, arrs in core.ring_models.items()}
         self.direction_models_ = {(int(p), int(q)): DirectionModel(*arrs)
                                   for (p, q), arrs in core.direction_models.items()}
@@ -348,6 +365,7 @@ class RingTPGMM(Params):
         self.of_point = section.get("of_point", "nearest-mean")
         self.ring_rule = section.get("ring_rule", "point")  # version 1 files predate directed rings
         self.direction_estimate = section.get("direction_estimate", "demonstrated")  # version 3 added it
+        self.ring_frames = section.get("ring_frames", "thesis")  # version 4 added it
         self.ring_components = section["ring_components"] or None
         self._set_core(core)
         return self

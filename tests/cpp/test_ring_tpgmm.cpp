@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 
 using namespace genlfd;
 using Eigen::Vector2d;
@@ -442,4 +443,57 @@ TEST_CASE("directed ring: the reference the direction is most concentrated about
     CHECK((at(a, t) - Vector2d(0.0, 0.3)).norm() < 1e-6);
     CHECK((at(b, t) - Vector2d(0.15, 0.0)).norm() < 1e-6);
   }
+}
+
+TEST_CASE("ring_frames: either test's held-out evidence gives a ring; the file keeps the rule", "[rings][olf]") {
+  // Three demonstrations; the frame turns by +-0.05 rad and the path keeps one world direction,
+  // with 3 mm of seeded noise. The thesis criteria see one narrow component along the path
+  // (oriented); the turns test has held-out evidence that the path does not turn with the frame.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.003);
+  std::vector<Demonstration> demos;
+  for (int m = 0; m < 3; ++m) {
+    const Frame f = Frame::planar(0.1 * m, -0.05 * m, 0.05 * (m - 1));
+    Eigen::MatrixXd path(3, 40);
+    for (int t = 0; t < 40; ++t) {
+      const double s = (t + 1.0) / 40.0;
+      const Vector2d p = Eigen::Rotation2Dd(0.3).toRotationMatrix() * Vector2d(0.05 + 0.5 * s, 0.1 * s * s);
+      path.col(t) << 2.0 * s, p.x() + f.b()(0) + noise(rng), p.y() + f.b()(1) + noise(rng);
+    }
+    demos.emplace_back(path, std::vector<Frame>{f});
+  }
+  RingTPGMMOptions o;
+  o.tpgmm.n_components = 2;
+  o.ring_frames = RingFrames::Thesis;
+  RingTPGMM thesis(o);
+  thesis.fit(demos, DataLayout::planar());
+  CHECK(thesis.olf_flags() == std::vector<bool>{false});
+  CHECK(thesis.turns_evidence().empty());
+  o.ring_frames = RingFrames::ThesisOrTurns;
+  RingTPGMM either(o);
+  either.fit(demos, DataLayout::planar());
+  CHECK_FALSE(either.diagnostics()[0].olf);
+  REQUIRE(either.turns_evidence().size() == 1);
+  CHECK(either.turns_evidence()[0].gain < 0.0);
+  CHECK(either.olf_flags() == std::vector<bool>{true});
+  const std::string either_text = ring_model_to_json(either);
+  either.fit(demos, DataLayout::planar(), {{0, false}});  // an override wins over both tests
+  CHECK(either.olf_flags() == std::vector<bool>{false});
+
+  CHECK(ring_frames_from_string(to_string(RingFrames::Thesis)) == RingFrames::Thesis);
+  CHECK(ring_frames_from_string("thesis-or-turns") == RingFrames::ThesisOrTurns);
+  CHECK_THROWS_AS(ring_frames_from_string("either"), InvalidInput);
+  const std::string text = ring_model_to_json(thesis);
+  CHECK(ring_model_from_json(text, "test").options().ring_frames == RingFrames::Thesis);
+  // Version 3 files predate the rule: the thesis criteria chose their flags.
+  nlohmann::json j = nlohmann::json::parse(either_text);
+  CHECK(j["rings"]["ring_frames"] == "thesis-or-turns");
+  j["rings"]["version"] = 3;
+  j["rings"].erase("ring_frames");
+  const RingTPGMM old = ring_model_from_json(j.dump(), "v3");
+  CHECK(old.options().ring_frames == RingFrames::Thesis);
+  CHECK(old.olf_flags() == std::vector<bool>{true});  // the stored flags, whatever the rule
+  j["rings"]["version"] = 4;
+  j["rings"]["ring_frames"] = 7;
+  CHECK_THROWS_AS(ring_model_from_json(j.dump(), "bad"), ModelFormatError);
 }

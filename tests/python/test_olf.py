@@ -54,9 +54,13 @@ def test_diagnostics_match_the_classifying_fit_computed_independently(of_olf):
 def test_thresholds_and_classifying_fit_are_configurable(of_olf):
     strict = genlfd.RingTPGMM(4, eigen_ratio=1e9).fit(of_olf.demonstrations, of_olf.layout)
     assert strict.olf_flags_.tolist() == [True, True]  # nothing is that narrow
-    loose = genlfd.RingTPGMM(4, eigen_ratio=1.0, angle=math.pi / 2, coverage=0.0).fit(
-        of_olf.demonstrations, of_olf.layout)
-    assert loose.olf_flags_.tolist() == [False, False]  # every component passes
+    loose = dict(eigen_ratio=1.0, angle=math.pi / 2, coverage=0.0)
+    thesis = genlfd.RingTPGMM(4, ring_frames="thesis", **loose).fit(of_olf.demonstrations, of_olf.layout)
+    assert thesis.olf_flags_.tolist() == [False, False]  # every component passes
+    # The thresholds are the thesis criteria's: the turns test, which has none, still rings the OLF.
+    either = genlfd.RingTPGMM(4, **loose).fit(of_olf.demonstrations, of_olf.layout)
+    assert [d["olf"] for d in either.olf_diagnostics_] == [False, False]
+    assert either.olf_flags_.tolist() == [False, True]
     unsmoothed = genlfd.RingTPGMM(4, classify_smoothing=False).fit(of_olf.demonstrations, of_olf.layout)
     assert len(unsmoothed.olf_diagnostics_) == 2
     with pytest.raises(genlfd.InvalidInput):

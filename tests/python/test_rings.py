@@ -6,6 +6,7 @@ import pytest
 import genlfd
 from genlfd import reference as ref
 from genlfd.datasets import make_two_frame_task
+from genlfd.rings import identify_olf
 
 TINY = 1e-20
 
@@ -156,11 +157,74 @@ def test_canonical_flags():
     for variant, flags in expected.items():
         task = make_two_frame_task(variant, 5)  # the generator's defaults (seed 0)
         model = genlfd.RingTPGMM(4).fit(task.demonstrations, task.layout)
-        assert model.olf_flags_.tolist() == flags, (variant, model.olf_diagnostics_)
-        for f, d in zip(model.olf_flags_, model.olf_diagnostics_):
+        assert model.olf_flags_.tolist() == flags, (variant, model.olf_diagnostics_, model.olf_turns_)
+        thesis = genlfd.RingTPGMM(4, ring_frames="thesis").fit(task.demonstrations, task.layout)
+        assert thesis.olf_turns_ == []  # not run
+        for f, d in zip(thesis.olf_flags_, thesis.olf_diagnostics_):
             assert d["olf"] == f
             # a frame is OF exactly when one component meets all three criteria
             assert (not f) == any(c["covers_all"] and c["narrow"] and c["aligned"] for c in d["components"])
+
+
+def test_a_frame_gets_a_ring_where_either_test_finds_it_orientation_less():
+    # OLF-OLF, training seed 26: frame 1 is orientation-less, but the five random turns of its
+    # axes happen to line its first component up along the path, so the thesis criteria keep it
+    # oriented (docs/rings.md "Which frames get rings"); the turns test has held-out evidence.
+    task = make_two_frame_task("OLF-OLF", 5, random_state=26)
+    thesis = genlfd.RingTPGMM(4, ring_frames="thesis").fit(task.demonstrations, task.layout)
+    assert thesis.olf_flags_.tolist() == [True, False]
+    either = genlfd.RingTPGMM(4).fit(task.demonstrations, task.layout)
+    assert either.ring_frames == "thesis-or-turns" and either.olf_flags_.tolist() == [True, True]
+    turns = identify_olf(either.tpgmm_, task.demonstrations, criterion="turns")[1]
+    assert [t["gain"] for t in either.olf_turns_] == pytest.approx([t["gain"] for t in turns])
+    assert either.olf_turns_[1]["gain"] < 0
+    # The flags are the two verdicts' union wherever the test ran, on every task.
+    for variant in ("OF-OF", "OF-OLF", "OLF-OLF"):
+        for seed in range(3):
+            task = make_two_frame_task(variant, 5, random_state=seed)
+            m = genlfd.RingTPGMM(4).fit(task.demonstrations, task.layout)
+            assert m.olf_flags_.tolist() == [d["olf"] or t["gain"] < 0
+                                             for d, t in zip(m.olf_diagnostics_, m.olf_turns_)]
+    # An override still wins over both.
+    kept = genlfd.RingTPGMM(4).fit(task.demonstrations, task.layout, olf_override={1: False})
+    assert not kept.olf_flags_[1]
+
+
+def _world_fixed_path(frame_angles, noise):
+    """One frame per demonstration, turned by ``frame_angles``; the path keeps one world direction."""
+    rng = np.random.default_rng(5)
+    s = (np.arange(40) + 1.0) / 40
+    local = np.stack([0.05 + 0.5 * s, 0.1 * s * s])
+    R = np.array([[np.cos(0.3), -np.sin(0.3)], [np.sin(0.3), np.cos(0.3)]])
+    demos = []
+    for m, a in enumerate(frame_angles):
+        b = np.array([0.1 * m, -0.05 * m])
+        xy = (R @ local).T + b + rng.normal(0.0, noise, (40, 2))
+        demos.append(genlfd.Demonstration(np.column_stack([2 * s, xy]), [genlfd.Frame.planar(b[0], b[1], a)]))
+    return demos
+
+
+def test_the_turns_test_without_held_out_evidence_leaves_the_thesis_verdict():
+    # The frame turns a little (+-0.05 rad) and the path does not turn with it. The thesis
+    # criteria see one narrow component along the path: oriented.
+    angles = [-0.05, 0.0, 0.05]
+    noisy = genlfd.RingTPGMM(2).fit(_world_fixed_path(angles, 0.003), genlfd.DataLayout())
+    assert not noisy.olf_diagnostics_[0]["olf"]
+    # With 3 mm of noise the others find steps where the frame's axes win by chance and the
+    # held-out demonstration pays for them: evidence, so the frame gets a ring.
+    assert noisy.olf_turns_[0]["gain"] < 0 and noisy.olf_flags_.tolist() == [True]
+    # Noise-free, world axes beat the frame's at every step among the others: no held-out
+    # demonstration is ever scored (G = 0), which is no evidence, so the thesis verdict stands.
+    exact = genlfd.RingTPGMM(2).fit(_world_fixed_path(angles, 0.0), genlfd.DataLayout())
+    assert not exact.olf_diagnostics_[0]["olf"]
+    assert exact.olf_turns_[0]["gain"] == 0.0
+    assert all(d["region"][0] == d["region"][1] for d in exact.olf_turns_[0]["demos"])
+    assert exact.olf_flags_.tolist() == [False]
+    # Two demonstrations are too few for the turns test: the thesis criteria decide alone.
+    two = genlfd.RingTPGMM(2).fit(_world_fixed_path(angles[:2], 0.003), genlfd.DataLayout())
+    assert two.olf_turns_ == [] and two.olf_flags_.tolist() == [two.olf_diagnostics_[0]["olf"]]
+    with pytest.raises(genlfd.InvalidInput, match="ring_frames"):
+        genlfd.RingTPGMM(2, ring_frames="either").fit(_world_fixed_path(angles, 0.003), genlfd.DataLayout())
 
 
 @pytest.mark.parametrize("rules", [("nearest-previous", "nearest-previous"), ("nearest-plain", "nearest-mean"),

@@ -30,7 +30,7 @@ def test_round_trip_reproduces_identically(model, tmp_path):
     # The file is a core TP-GMM file with a versioned section: the plain model loads from it.
     plain = genlfd.TPGMM.load(path)
     np.testing.assert_allclose(plain.reproduce(frames)[0], m.reproduce(frames, rings=False)[0], atol=1e-12)
-    assert json.loads(path.read_text())["rings"]["version"] == 3
+    assert json.loads(path.read_text())["rings"]["version"] == 4
     assert back.ring_rule == "directed" and set(back.direction_models_) == set(m.direction_models_)
 
 
@@ -106,6 +106,30 @@ def test_version_2_files_take_the_direction_as_demonstrated(model, tmp_path):
         old.set_params(direction_estimate="chance-corrected")
 
 
+def test_which_frames_get_rings_round_trips_and_version_3_files_chose_by_the_thesis_criteria(model, tmp_path):
+    # The rule only chooses the flags at fit time; the file keeps it so a refit of a loaded
+    # model's parameters chooses as the original did.
+    task, m = model
+    assert m.ring_frames == "thesis-or-turns"
+    path = tmp_path / "ring.json"
+    m.save(path)
+    assert genlfd.RingTPGMM.load(path).ring_frames == "thesis-or-turns"
+    thesis = genlfd.RingTPGMM(3, ring_frames="thesis").fit(task.demonstrations, task.layout)
+    thesis.save(path)
+    assert json.loads(path.read_text())["rings"]["ring_frames"] == "thesis"
+    assert genlfd.RingTPGMM.load(path).get_params()["ring_frames"] == "thesis"
+
+    def to_v3(r):
+        r.update(version=3)
+        r.pop("ring_frames")
+
+    old = genlfd.RingTPGMM.load(_tampered(tmp_path, m, to_v3))
+    assert old.ring_frames == "thesis" and old.olf_flags_.tolist() == m.olf_flags_.tolist()
+    assert old.olf_turns_ == []  # evidence is not stored: the flags are
+    frames = task.sample_scene(np.random.default_rng(2))[0]
+    np.testing.assert_array_equal(old.reproduce(frames)[0], m.reproduce(frames)[0])
+
+
 def test_files_without_of_point_reproduce_as_written_then(model, tmp_path):
     # Files written before of_point existed used the ring point nearest the OF's mean.
     # (of_point only matters to the point rule: the comparison is made with it.)
@@ -155,6 +179,9 @@ def _tampered(tmp_path, m, edit):
         (lambda r: r.update(n_demonstrations=-1), "n_demonstrations"),
         (lambda r: r.update(n_demonstrations=2.5), "n_demonstrations"),
         (lambda r: r.update(direction_estimate="chance-corrected", n_demonstrations=0), "number of training"),
+        (lambda r: r.update(ring_frames="either"), "ring_frames"),
+        (lambda r: r.update(ring_frames=True), "ring_frames"),
+        (lambda r: r.pop("ring_frames"), "ring_frames"),
     ],
 )
 def test_invalid_files_are_model_format_errors(model, tmp_path, edit, match):

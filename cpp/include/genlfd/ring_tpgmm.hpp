@@ -71,6 +71,24 @@ enum class RingRule {
 std::string to_string(RingRule r);  ///< "point" | "directed"
 RingRule ring_rule_from_string(const std::string& s);  ///< @throws InvalidInput
 
+/// Which frames get rings (docs/rings.md "Which frames get rings").
+enum class RingFrames {
+  /// Where the thesis criteria (identify_olf on the classifying fit) call the frame an OLF.
+  Thesis,
+  /// Also where the turns test (identify_olf_turns) has held-out evidence against the frame's
+  /// axes: gain G < 0. The two tests miss different OLFs (the thesis criteria one whose chance
+  /// narrow component stretches along the path, the turns test one where the others' chance
+  /// agreement in its axes survives), and the two errors do not cost the same: a ring on an OF
+  /// still shrinks to the frame, an OLF kept oriented can end off it. G = 0 means no held-out
+  /// demonstration was scored (the others never found steps where the frame's axes win, as with
+  /// three demonstrations, where each inner judge is predicted from one other): no evidence, so
+  /// it does not overturn the thesis criteria. The test needs three demonstrations of equal
+  /// length in a planar layout; otherwise only the thesis criteria decide. The default.
+  ThesisOrTurns,
+};
+std::string to_string(RingFrames r);                        ///< "thesis" | "thesis-or-turns"
+RingFrames ring_frames_from_string(const std::string& s);  ///< @throws InvalidInput
+
 /// Floor (world units squared, added on the diagonal) of a directed ring's covariance: keeps the
 /// precision finite where both the radius and the direction have collapsed (a micrometre).
 inline constexpr double kDirectedCovarianceFloor = 1e-12;
@@ -79,6 +97,7 @@ struct RingTPGMMOptions {
   TPGMMOptions tpgmm;              ///< the reproduction fit (and the radius models)
   bool classify_smoothing = true;  ///< fit the classifying TP-GMM with the demonstration-aware smoothing
   OLFOptions olf;
+  RingFrames ring_frames = RingFrames::ThesisOrTurns;
   SideRule side_rule = SideRule::NearestPrevious;
   OFPoint of_point = OFPoint::NearestPrevious;
   RingRule ring_rule = RingRule::Directed;
@@ -128,6 +147,9 @@ public:
   const TPGMM& model() const { return model_; }
   const std::vector<bool>& olf_flags() const { return olf_; }
   const std::vector<FrameDiagnostics>& diagnostics() const { return diagnostics_; }
+  /// The turns test's evidence per frame, from fit() with RingFrames::ThesisOrTurns; empty when it
+  /// was not run (the other rule, too few or unequal demonstrations, not planar, from_parts, a file).
+  const std::vector<TurnEvidence>& turns_evidence() const { return turns_; }
   const std::map<int, RingModel>& ring_models() const { return rings_; }
   const SideVotes& side_votes() const { return votes_; }
   const DirectionModels& direction_models() const { return directions_; }
@@ -154,6 +176,7 @@ private:
   TPGMM model_;
   std::vector<bool> olf_;
   std::vector<FrameDiagnostics> diagnostics_;
+  std::vector<TurnEvidence> turns_;
   std::map<int, RingModel> rings_;
   SideVotes votes_;
   DirectionModels directions_;
@@ -171,8 +194,9 @@ private:
 constexpr const char* kRingSectionName = "genlfd-rings";
 /// Version 2 added "ring_rule" and "direction_models"; version 1 files load with RingRule::Point.
 /// Version 3 added "direction_estimate" and "n_demonstrations"; older files load with
-/// DirectionEstimate::Demonstrated and 0.
-constexpr int kRingSectionVersion = 3;
+/// DirectionEstimate::Demonstrated and 0. Version 4 added "ring_frames"; older files load with
+/// RingFrames::Thesis (the rule that chose their flags).
+constexpr int kRingSectionVersion = 4;
 std::string ring_model_to_json(const RingTPGMM& model);
 /// @throws ModelFormatError naming what is missing or invalid (a frame flagged OLF without a ring
 ///         model, negative or NaN radii, a newer version)

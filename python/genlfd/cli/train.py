@@ -120,7 +120,9 @@ def print_summary(s: dict) -> None:
     if s.get("yaw_order"):
         print(f"gripper yaw learnt, the same every {360 // s['yaw_order']} degrees (yaw order {s['yaw_order']})")
     if "olf_flags" in s:
-        print("frames: " + ", ".join(f"{k} {'OLF' if v else 'OF'}" for k, v in s["olf_flags"].items()))
+        print("frames: " + ", ".join(f"{k} {'OLF' if v else 'OF'}{_olf_why(s.get('olf_tests', {}).get(k))}"
+                                     for k, v in s["olf_flags"].items())
+              + " (a ring where the thesis criteria or the turns test say orientation-less)")
     print_choices(s.get("choices", {}))
     sm = s.get("smoothness")
     print("smoothness: " + ("none learnt (the paths show no motion beyond their noise); GMR's per-step means" if sm is None else
@@ -132,6 +134,18 @@ def print_summary(s: dict) -> None:
 
 NAMES = {"min_group_size": "smallest group", "n_components": "components K", "model": "model",
          "direction_estimate": "ring direction", "timing": "timing"}
+
+
+def _olf_why(tests) -> str:
+    """What each orientation test said of one frame: the thesis criteria (GENLFD.md 5) and the
+    turns test's held-out gain of the frame's own axes (docs/rings.md; below 0 is evidence that
+    the frame's rotation does not carry the path)."""
+    if not tests:
+        return ""
+    thesis = "OLF" if tests["thesis_criteria"] else "OF"
+    gain = tests["turns_gain_nats"]
+    turns = "not run" if gain is None else f"{gain:+.1f} nats"
+    return f" (thesis criteria {thesis}, turns test {turns})"
 
 
 def print_choices(choices: dict) -> None:

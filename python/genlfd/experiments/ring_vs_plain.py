@@ -7,7 +7,8 @@ chooses it) and reproduced in new scenes drawn from the training distribution,
 once with rings and once without (the plain product of the same TP-GMM); each path is the most
 probable one under GMR's per-step Gaussians and the demonstrations' smoothness, as TaskModel
 reproduces (rows "per-step means": GMR's means alone, as before it). Further rows measure
-the alternatives: the ground-truth OLF flags (geometry without classification errors), the point
+the alternatives: the ground-truth OLF flags (geometry without classification errors), each OLF
+test's flags alone (the model rings a frame where either test calls it orientation-less), the point
 rule (GENLFD.md 7: the ring point chosen against the other frames, the default before directed
 rings) with its own choices (GENLFD.md 7 as written: side rule nearest-plain, OF point nearest the
 OF's mean; each of its defaults reverted alone; the other side rules), K radius components and
@@ -119,14 +120,14 @@ def run(args) -> dict:
     from genlfd.smoothness import estimate_smoothness as smoothness_of, smooth_path
 
     oracle = bool(getattr(args, "oracle", False))
-    methods = ("ring", "plain", "ring, demonstrated direction", "ring, chance-corrected direction", "ring, per-step means", "plain, per-step means", "ring, true flags", "ring, turns flags", "point rule", "point rule, true flags",
+    methods = ("ring", "plain", "ring, demonstrated direction", "ring, chance-corrected direction", "ring, per-step means", "plain, per-step means", "ring, true flags", "ring, thesis-criteria flags", "ring, turns flags", "point rule", "point rule, true flags",
                "point rule, section 7 as written", "point rule, nearest-plain", "point rule, OF point nearest mean",
                "point rule, lower-index", "point rule, majority-vote", "ring, K radius comps", "ring, smoothed fit",
                "ground truth") + (("expected path (oracle)", "geometric median (oracle)") if oracle else ())
-    results, flag_rate, turns_rate, smoothnesses, corrected_rate = {}, {}, {}, [], {}
+    results, flag_rate, thesis_rate, turns_rate, smoothnesses, corrected_rate = {}, {}, {}, {}, [], {}
     for variant, truth in TRUTH.items():
         paths = {m: [] for m in methods}
-        truths, flagged, flagged_turns, eps, corrected = [], [], [], None, []
+        truths, flagged, flagged_thesis, flagged_turns, eps, corrected = [], [], [], [], None, []
         for seed in range(n_seeds):
             task = make_two_frame_task(variant, 5, random_state=seed)
             eps = 0.05 * task.distance
@@ -138,9 +139,13 @@ def run(args) -> dict:
             k_rings = genlfd.RingTPGMM(4, ring_components=4).fit(demos, task.layout)
             # Fitted with the flags given, so every OLF among them has its direction models.
             exact = genlfd.RingTPGMM(4).fit(demos, task.layout, olf_override=truth)
-            # The turns criterion's flags (docs/rings.md) instead of the thesis criteria's.
+            # Each test's flags alone (the model's are where either calls the frame orientation-less;
+            # docs/rings.md "Which frames get rings").
+            thesis_flags = [d["olf"] for d in model.olf_diagnostics_]
+            by_thesis = genlfd.RingTPGMM(4).fit(demos, task.layout, olf_override=thesis_flags)
             turns_flags = identify_olf(model.tpgmm_, demos, criterion="turns")[0].tolist()
             by_turns = genlfd.RingTPGMM(4).fit(demos, task.layout, olf_override=turns_flags)
+            flagged_thesis.append(thesis_flags)
             flagged_turns.append(turns_flags)
             flagged.append(model.olf_flags_.tolist())
             # Every model's path is reproduced as TaskModel::reproduce does: the most probable path
@@ -171,6 +176,7 @@ def run(args) -> dict:
                 paths["ring, per-step means"].append(model.reproduce(frames)[0])
                 paths["plain, per-step means"].append(model.reproduce(frames, rings=False)[0])
                 paths["ring, true flags"].append(path(exact.reproduce(frames)))
+                paths["ring, thesis-criteria flags"].append(path(by_thesis.reproduce(frames)))
                 paths["ring, turns flags"].append(path(by_turns.reproduce(frames)))
                 paths["ground truth"].append(clean[:, 1:])
                 paths["ring, K radius comps"].append(path(k_rings.reproduce(frames)))
@@ -191,6 +197,7 @@ def run(args) -> dict:
         results[variant] = {m: _metrics(paths[m], truths, eps) for m in methods}
         results[variant]["identical"] = bool(all(np.array_equal(a, b) for a, b in zip(paths["ring"], paths["plain"])))
         flag_rate[variant] = np.mean(flagged, axis=0).tolist()
+        thesis_rate[variant] = np.mean(flagged_thesis, axis=0).tolist()
         turns_rate[variant] = np.mean(flagged_turns, axis=0).tolist()
         corrected_rate[variant] = float(np.mean(corrected))
     elapsed = time.perf_counter() - start
@@ -216,7 +223,8 @@ def run(args) -> dict:
                         "d_total mm", "d_start mm", "d_end mm"], rows))
     for variant in TRUTH:
         print(f"{variant}: fraction of training sets flagging each frame OLF: {flag_rate[variant]} "
-              f"(truth {[float(x) for x in TRUTH[variant]]}; turns criterion {turns_rate[variant]}); "
+              f"(truth {[float(x) for x in TRUTH[variant]]}; thesis criteria {thesis_rate[variant]}, turns criterion "
+              f"{turns_rate[variant]}); "
               f"direction chance-corrected in {corrected_rate[variant]:.2f} of them")
 
     goals = []
@@ -247,7 +255,8 @@ def run(args) -> dict:
                  "plain": {k: results[variant]["plain"][k] for k in keep},
                  "alternatives": {m: {k: results[variant][m][k] for k in keep} for m in methods[2:]},
                  "identical": results[variant]["identical"], "olf_flag_rate": flag_rate[variant],
-                 "olf_flag_rate_turns": turns_rate[variant], "chance_corrected_rate": corrected_rate[variant]}
+                 "olf_flag_rate_thesis": thesis_rate[variant], "olf_flag_rate_turns": turns_rate[variant],
+                 "chance_corrected_rate": corrected_rate[variant]}
         out["tasks"][variant] = entry
     out["smoothness"] = {"noise_sd_m": float(sd), "acceleration_rate_m2_s3": float(rate)}
     out["goals"] = {name: ok for name, ok, _ in goals}
