@@ -146,6 +146,9 @@ def test_where_the_targets_rotation_carries_the_path_the_ring_model_keeps_it(sli
     assert point.mean() > plain["loo_cost_m"]
     # The directed rings' model keeps the target oriented and wins by more than a standard error.
     assert summary["olf_flags"]["target"] is False
+    # Neither test calls it orientation-less: the turns test's held-out gain of its axes is positive.
+    tests = summary["olf_tests"]["target"]
+    assert tests["thesis_criteria"] is False and tests["turns_gain_nats"] > 0
     assert ring["loo_cost_m"] < plain["loo_cost_m"] - ring["loo_se_m"]
     assert summary["model"] == "ring" and task_model.kind == "ring"
 

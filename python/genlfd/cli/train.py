@@ -122,7 +122,8 @@ def print_summary(s: dict) -> None:
     if "olf_flags" in s:
         print("frames: " + ", ".join(f"{k} {'OLF' if v else 'OF'}{_olf_why(s.get('olf_tests', {}).get(k))}"
                                      for k, v in s["olf_flags"].items())
-              + " (a ring where the thesis criteria or the turns test say orientation-less)")
+              + "; a ring where the thesis criteria say OLF or the turns test's held-out gain of the frame's own "
+              "axes is below 0")
     print_choices(s.get("choices", {}))
     sm = s.get("smoothness")
     print("smoothness: " + ("none learnt (the paths show no motion beyond their noise); GMR's per-step means" if sm is None else
@@ -145,7 +146,7 @@ def _olf_why(tests) -> str:
     thesis = "OLF" if tests["thesis_criteria"] else "OF"
     gain = tests["turns_gain_nats"]
     turns = "not run" if gain is None else f"{gain:+.1f} nats"
-    return f" (thesis criteria {thesis}, turns test {turns})"
+    return f" (thesis criteria {thesis}; turns test {turns})"
 
 
 def print_choices(choices: dict) -> None:
