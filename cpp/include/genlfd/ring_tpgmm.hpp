@@ -3,8 +3,8 @@
 /// TP-GMM/TP-GMR with ring Gaussians for orientation-less frames (GENLFD.md sections 5-7).
 ///
 /// Composes the core TPGMM: fit() trains a reproduction TP-GMM (unsmoothed, converged), a
-/// classifying TP-GMM (smoothed, by default) whose components feed the OLF identifier, and one
-/// radius model per frame. reproduce() runs TP-GMR in which, at every time step, every OLF's ring
+/// classifying TP-GMM (smoothed, by default) whose components feed the thesis OLF criteria, runs
+/// the turns test on the demonstrations (RingFrames), and fits one radius model per frame. reproduce() runs TP-GMR in which, at every time step, every OLF's ring
 /// is replaced by one Gaussian (ring_geometry.hpp) before the product of the frames.
 ///
 /// Frames with a scaled matrix A = s R map a local radius r to a world radius s r, with
